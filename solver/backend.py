@@ -1,0 +1,116 @@
+"""The backend seam: array module, host/device copies and every particle-interaction operator.
+
+The physics (:mod:`solver.simulation`) is written once against this interface.
+A backend is an explicit object, chosen once per case and passed in; there are
+no global flags.  ``backend.xp`` is the array module (NumPy or CuPy); the
+methods below are the named operators the physics calls.  Host <-> device
+copies happen only in :meth:`Backend.asarray` and :meth:`Backend.to_host`.
+
+Backends register by name in :data:`BACKENDS`; :func:`make_backend` picks one
+(``auto``: CuPy when a GPU is usable, otherwise NumPy, saying so once).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+BACKENDS: dict[str, type] = {}
+
+
+def register_backend(name):
+    def deco(cls):
+        BACKENDS[name] = cls
+        cls.name = name
+        return cls
+    return deco
+
+
+@dataclass
+class StaticSetup:
+    """What a backend is told once per case (host arrays; the backend copies them once).
+
+    ``positions`` holds all particles, fluid first, then wall, then dummy.
+    ``radii`` maps operator name (``number_density``, ``gradient``, ``laplacian``)
+    to its effective radius [m]; ``n0``/``lambda0`` the lattice constants per operator.
+    """
+
+    positions: np.ndarray
+    n_fluid: int
+    n_wall: int
+    n_dummy: int
+    dimension: int
+    kernel: str
+    radii: dict
+    n0: dict
+    lambda0: dict
+    skin: float
+    dtype: str
+    dummy_nearest_wall: np.ndarray     # (n_dummy,) index (0..n_wall-1) of each dummy's nearest wall particle
+    dummy_offset: np.ndarray           # (n_dummy, D) r_dummy - r_wall [m]
+
+
+class Backend:
+    """Interface; see :class:`solver.backend_numpy.NumpyBackend` for the reference implementation."""
+
+    name = "abstract"
+    xp = np
+    device_name = "cpu"
+
+    # -- copies: the only host <-> device transfers -------------------------------------------
+    def asarray(self, a, dtype=None):
+        raise NotImplementedError
+
+    def to_host(self, a) -> np.ndarray:
+        raise NotImplementedError
+
+    # -- setup ---------------------------------------------------------------------------------
+    def setup(self, static: StaticSetup) -> None:
+        raise NotImplementedError
+
+    # -- operators: see NumpyBackend for the definitions ----------------------------------------
+    def neighbours(self, fluid_positions):
+        raise NotImplementedError
+
+    def synchronize(self) -> None:
+        pass
+
+
+def gpu_available() -> tuple[bool, str]:
+    """(usable, reason): whether CuPy imports and sees a CUDA device."""
+    try:
+        import cupy  # noqa: F401
+    except Exception as exc:  # ImportError, or a broken CUDA install
+        return False, f"CuPy is not importable ({type(exc).__name__}: {exc})"
+    try:
+        if not cupy.cuda.is_available():
+            return False, "CuPy sees no CUDA device"
+        cupy.cuda.runtime.getDeviceCount()
+    except Exception as exc:
+        return False, f"no usable CUDA device ({exc})"
+    return True, "ok"
+
+
+def make_backend(name: str = "auto", *, device: int | None = None, quiet: bool = False) -> Backend:
+    """Build the backend called ``name`` (numpy, cupy or auto)."""
+    from . import backend_numpy  # noqa: F401  (registers 'numpy')
+
+    if name == "auto":
+        ok, why = gpu_available()
+        if ok:
+            name = "cupy"
+        else:
+            if not quiet:
+                print(f"sweepmps: no GPU backend ({why}); running on NumPy", file=sys.stderr)
+            name = "numpy"
+    if name == "cupy":
+        ok, why = gpu_available()
+        if not ok:
+            raise RuntimeError(f"--backend cupy: {why}; install the 'gpu' extra on a machine with a CUDA GPU")
+        from .cuda import backend_cupy  # noqa: F401  (registers 'cupy')
+    if name not in BACKENDS:
+        raise ValueError(f"unknown backend {name!r} (known: numpy, cupy, auto)")
+    cls = BACKENDS[name]
+    return cls(device=device) if name == "cupy" else cls()

@@ -1,0 +1,301 @@
+"""The NumPy backend: Verlet pair lists (SciPy k-d trees) and vectorised scatter-adds.
+
+This is the reference implementation of every operator and the CPU path that
+CI and laptops run.  Pairs come in two lists, rebuilt only when some fluid
+particle has moved more than half the skin since the last build:
+
+* fluid-fluid (``ff``): each unordered pair once;
+* fluid-boundary (``fb``): fluid i with wall or dummy particle b.
+
+Wall and dummy particles never move (the tank's frame), so everything that
+involves only them -- the wall particles' number density from their wall and
+dummy neighbours, the wall-wall entries of the PPE matrix -- is computed once
+in :meth:`NumpyBackend.setup`; wall-wall pairs are never evaluated per step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.spatial import cKDTree
+
+from . import operators as ops
+from .backend import Backend, StaticSetup, register_backend
+from .kernels import KERNELS
+
+
+@dataclass
+class PairGeometry:
+    """One pair list evaluated at given positions: i, j, r_j - r_i, |r_ij| and W per radius."""
+
+    i: np.ndarray
+    j: np.ndarray
+    rij: np.ndarray
+    r: np.ndarray
+    w: dict = field(default_factory=dict)
+
+
+@dataclass
+class Neighbours:
+    """The pair lists at one set of fluid positions."""
+
+    ff: PairGeometry
+    fb: PairGeometry
+    positions: np.ndarray
+
+
+@register_backend("numpy")
+class NumpyBackend(Backend):
+    xp = np
+    device_name = "cpu"
+    check_every = 1
+
+    def __init__(self):
+        self.n_builds = 0
+
+    def asarray(self, a, dtype=None):
+        return np.asarray(a, dtype=dtype if dtype is not None else getattr(self, "dtype", None))
+
+    def to_host(self, a):
+        return np.asarray(a)
+
+    # ------------------------------------------------------------------ setup
+    def setup(self, s: StaticSetup) -> None:
+        self.s = s
+        self.dtype = np.dtype("float64" if s.dtype in ("float64", "mixed") else "float32")
+        self.cg_dtype = np.dtype("float64" if s.dtype in ("float64", "mixed") else "float32")
+        self.nf, self.nw, self.nd = s.n_fluid, s.n_wall, s.n_dummy
+        self.dim = s.dimension
+        self.kernel = KERNELS[s.kernel]
+        self.r_max = max(s.radii.values())
+        self.r_cut = self.r_max + s.skin
+        self.boundary_positions = np.asarray(s.positions[self.nf:], dtype=self.dtype)
+        self.tree_b = cKDTree(self.boundary_positions)
+        self._ref_positions = None
+        self._candidates = None
+        self._static_wall()
+        self._ppe_pattern = None
+
+    def _static_wall(self):
+        """Wall-wall and wall-dummy pairs, once: the static part of the walls' number density and PPE rows."""
+        s, nw = self.s, self.nw
+        pairs = self.tree_b.query_pairs(self.r_max, output_type="ndarray")
+        a, b = pairs[:, 0], pairs[:, 1]
+        keep = (a < nw) | (b < nw)
+        a, b = a[keep], b[keep]
+        r = np.linalg.norm(self.boundary_positions[b] - self.boundary_positions[a], axis=1)
+        w_n = self.kernel(r, s.radii["number_density"])
+        # number density of wall particles from their static neighbours (both ends when both are walls)
+        n_static = np.zeros(nw)
+        np.add.at(n_static, a[a < nw], w_n[a < nw])
+        np.add.at(n_static, b[b < nw], w_n[b < nw])
+        self.wall_static_density = n_static
+        both = (a < nw) & (b < nw)
+        w_l = self.kernel(r[both], s.radii["laplacian"])
+        nz = w_l > 0
+        self.ww_i, self.ww_j, self.ww_w = a[both][nz], b[both][nz], w_l[nz]
+
+    # ------------------------------------------------------------- neighbours
+    def _rebuild(self, pos):
+        tree_f = cKDTree(pos)
+        ff = tree_f.query_pairs(self.r_cut, output_type="ndarray")
+        fb = tree_f.sparse_distance_matrix(self.tree_b, self.r_cut, output_type="ndarray")
+        self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64),
+                            fb["i"].astype(np.int64), fb["j"].astype(np.int64))
+        self._ref_positions = pos.copy()
+        self._ppe_pattern = None
+        self.n_builds += 1
+
+    def reference_positions(self):
+        """Positions at which the current candidate lists were built (saved in checkpoints)."""
+        return self._ref_positions
+
+    def restore_neighbours(self, ref) -> None:
+        """Rebuild the candidate lists at saved reference positions, so a resumed run sums in the same order."""
+        self._rebuild(np.asarray(ref))
+
+    def neighbours(self, pos) -> Neighbours:
+        """Pair lists at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up."""
+        if (self._candidates is None or self._ref_positions.shape != pos.shape
+                or np.max(np.sum((pos - self._ref_positions) ** 2, axis=1)) > (0.5 * self.s.skin) ** 2):
+            self._rebuild(pos)
+        ci, cj, bi, bj = self._candidates
+        rc2 = self.r_max * self.r_max
+        rij = pos[cj] - pos[ci]
+        r2 = np.einsum("pd,pd->p", rij, rij)
+        m = r2 < rc2
+        ff = PairGeometry(ci[m], cj[m], rij[m], np.sqrt(r2[m]))
+        rib = self.boundary_positions[bj] - pos[bi]
+        r2b = np.einsum("pd,pd->p", rib, rib)
+        mb = r2b < rc2
+        fb = PairGeometry(bi[mb], bj[mb], rib[mb], np.sqrt(r2b[mb]))
+        return Neighbours(ff, fb, pos)
+
+    def _w(self, g: PairGeometry, op: str):
+        re = self.s.radii[op]
+        if re not in g.w:
+            g.w[re] = self.kernel(g.r, re)
+        return g.w[re]
+
+    # --------------------------------------------------------------- operators
+    def number_density(self, nb: Neighbours):
+        """n* of fluid and wall particles, shape (Nf + Nw,): fluid pairs, fluid-boundary pairs, static wall part."""
+        nf, nw = self.nf, self.nw
+        w = self._w(nb.ff, "number_density")
+        n_f = ops.particle_number_density(np, nb.ff.i, nb.ff.j, w, nf)
+        wb = self._w(nb.fb, "number_density")
+        n_f += ops.scatter_add(np, nb.fb.i, wb, nf)
+        wall = nb.fb.j < nw
+        n_w = self.wall_static_density + ops.scatter_add(np, nb.fb.j[wall], wb[wall], nw)
+        return np.concatenate([n_f, n_w])
+
+    def f_vector_norm(self, nb: Neighbours):
+        """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours."""
+        nf, d, n0 = self.nf, self.dim, self.s.n0["number_density"]
+        w = self._w(nb.ff, "number_density")
+        f = ops.f_vector(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, n0, d, nf)
+        wb = self._w(nb.fb, "number_density")
+        e = nb.fb.rij * (wb / np.maximum(nb.fb.r, 1e-300))[:, None]
+        f -= (d / n0) * ops.scatter_add(np, nb.fb.i, e, nf)
+        return np.sqrt(np.einsum("pd,pd->p", f, f))
+
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
+        """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and the viscous force density on the walls."""
+        nf, d = self.nf, self.dim
+        n0, lam = self.s.n0["laplacian"], self.s.lambda0["laplacian"]
+        w = self._w(nb.ff, "laplacian")
+        a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, vel[nb.ff.i], vel[nb.ff.j], n0, lam, d, nf, nf)
+        wb = self._w(nb.fb, "laplacian")
+        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, vel[nb.fb.i], np.zeros_like(vel[nb.fb.i]), n0, lam, d, nf)
+        return nu * (a_i + a_j + a_b), -nu * a_b.sum(axis=0)
+
+    def divergence(self, nb: Neighbours, vel):
+        """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0)."""
+        nf, nw, d, n0 = self.nf, self.nw, self.dim, self.s.n0["gradient"]
+        w = self._w(nb.ff, "gradient")
+        t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, vel[nb.ff.j] - vel[nb.ff.i], n0, d)
+        div_f = ops.scatter_add(np, nb.ff.i, t, nf) + ops.scatter_add(np, nb.ff.j, t, nf)
+        wall = nb.fb.j < nw
+        wb = self._w(nb.fb, "gradient")
+        tb = ops.velocity_divergence(np, nb.fb.i, nb.fb.j, nb.fb.rij, nb.fb.r, wb, -vel[nb.fb.i], n0, d)
+        tb = tb * wall  # dummy particles carry no PPE unknown; their velocity is the wall's
+        div_f += ops.scatter_add(np, nb.fb.i, tb, nf)
+        div_w = ops.scatter_add(np, nb.fb.j[wall], tb[wall], nw)
+        return np.concatenate([div_f, div_w])
+
+    def fluid_wall_contact(self, nb: Neighbours):
+        """Whether each wall particle has a fluid particle within the Laplacian radius, shape (Nw,)."""
+        wall = (nb.fb.j < self.nw) & (self._w(nb.fb, "laplacian") > 0)
+        return np.bincount(nb.fb.j[wall], minlength=self.nw) > 0
+
+    def ppe_matrix(self, nb: Neighbours, keep):
+        """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
+
+        Rows of particles not in ``keep`` (free surface, dry walls) become
+        identity rows with zero off-diagonals, so A stays symmetric positive
+        definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
+        (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij.
+        """
+        nf, nw = self.nf, self.nw
+        size = nf + nw
+        c = 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+        w_ff = self._w(nb.ff, "laplacian")
+        wall = nb.fb.j < nw
+        fw_i, fw_j, w_fw = nb.fb.i[wall], nb.fb.j[wall] + nf, self._w(nb.fb, "laplacian")[wall]
+        i = np.concatenate([nb.ff.i, fw_i, self.ww_i + nf])
+        j = np.concatenate([nb.ff.j, fw_j, self.ww_j + nf])
+        w = np.concatenate([w_ff, w_fw, self.ww_w])
+        keep = np.asarray(keep, bool)
+        diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
+        diag = np.where(keep, diag, 1.0)
+        both = keep[i] & keep[j]
+        off = -c * w * both
+        rows = np.concatenate([i, j, np.arange(size)])
+        cols = np.concatenate([j, i, np.arange(size)])
+        data = np.concatenate([off, off, diag])
+        return sp.csr_matrix((data, (rows, cols)), shape=(size, size)), diag
+
+    def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
+        """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual)."""
+        return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
+
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy):
+        """<grad P> (eq. 4) of fluid particles [Pa/m] and its reaction summed on the boundary particles.
+
+        ``p_fw`` are the pressures of fluid and wall particles, ``p_dummy`` of
+        the dummies (both already clamped if so configured).  The second value,
+        times the particle volume, is the liquid's pressure force on the tank.
+        """
+        nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
+        w = self._w(nb.ff, "gradient")
+        t = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] + p_fw[nb.ff.j], n0, d)
+        g = ops.scatter_add(np, nb.ff.i, t, nf) - ops.scatter_add(np, nb.ff.j, t, nf)
+        p_b = np.concatenate([p_fw[nf:], p_dummy])
+        wb = self._w(nb.fb, "gradient")
+        tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
+        g += ops.scatter_add(np, nb.fb.i, tb, nf)
+        return g, tb.sum(axis=0)
+
+    def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
+        """Velocity change of the collision model (Lee et al. 2011) for pairs closer than ``distance`` [m].
+
+        Approaching pairs lose (1 + e) of their normal relative velocity,
+        shared equally between two fluid particles; wall and dummy particles
+        are fixed (infinite mass).  Returns dv (Nf, D) and the impulse rate the
+        walls take, which the caller turns into a force.
+        """
+        nf = self.nf
+        dv = np.zeros_like(vel)
+        wall_impulse = np.zeros(self.dim)
+        g = nb.ff
+        m = g.r < distance
+        if m.any():
+            i, j, e = g.i[m], g.j[m], g.rij[m] / g.r[m, None]
+            vn = np.einsum("pd,pd->p", vel[j] - vel[i], e)
+            hit = vn < 0
+            imp = (0.5 * (1.0 + restitution) * vn * hit)[:, None] * e
+            dv += ops.scatter_add(np, i, imp, nf) - ops.scatter_add(np, j, imp, nf)
+        g = nb.fb
+        m = g.r < distance
+        if m.any():
+            i, e = g.i[m], g.rij[m] / g.r[m, None]
+            vn = -np.einsum("pd,pd->p", vel[i], e)
+            imp = ((1.0 + restitution) * vn * (vn < 0))[:, None] * e
+            dv += ops.scatter_add(np, i, imp, nf)
+            wall_impulse = -imp.sum(axis=0)
+        return dv, wall_impulse
+
+
+def jacobi_pcg(xp, matvec, b, x0, diag, tol, maxiter):
+    """Preconditioned CG (preconditioner diag^-1) for an SPD operator; stops at ||r|| <= tol ||b||.
+
+    Returns (x, iterations, ||r|| / ||b||).  A zero right-hand side returns x = 0.
+    """
+    bnorm = float(xp.sqrt(xp.dot(b, b)))
+    if bnorm == 0.0:
+        return xp.zeros_like(b), 0, 0.0
+    inv = 1.0 / diag
+    x = x0.copy()
+    r = b - matvec(x)
+    z = inv * r
+    p = z.copy()
+    rz = float(xp.dot(r, z))
+    res = float(xp.sqrt(xp.dot(r, r))) / bnorm
+    k = 0
+    while res > tol and k < maxiter:
+        ap = matvec(p)
+        alpha = rz / float(xp.dot(p, ap))
+        x += alpha * p
+        r -= alpha * ap
+        res = float(xp.sqrt(xp.dot(r, r))) / bnorm
+        k += 1
+        if res <= tol:
+            break
+        z = inv * r
+        rz_new = float(xp.dot(r, z))
+        p *= rz_new / rz
+        p += z
+        rz = rz_new
+    return x, k, res

@@ -1,0 +1,298 @@
+"""One frozen, validated configuration per case.
+
+The configuration maps one-to-one onto the TOML job file: each dataclass below
+is one table (``[tank]``, ``[fluid]``, ``[excitation]``, ``[numerics]``,
+``[output]``) and each field is one key.  Every field documents its unit and
+default in its metadata; :func:`config_from_dict` rejects unknown keys, wrong
+types and out-of-range values with a :class:`ConfigError` that names the key.
+
+The solver never reads files: turning a TOML file into the dictionary is the
+job of :mod:`sweepmps.jobfile`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A job-file value is unknown, of the wrong type, or out of range.
+
+    The message always starts with the dotted key (``numerics.spacing: ...``).
+    """
+
+
+def _f(default, unit: str, doc: str, *, check=None, choices=None, sweepable=True):
+    meta = {"unit": unit, "doc": doc, "check": check, "choices": choices, "sweepable": sweepable}
+    if isinstance(default, (list, tuple)):
+        return field(default_factory=lambda: tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def positive(v):
+    return v > 0 or "must be > 0"
+
+
+def non_negative(v):
+    return v >= 0 or "must be >= 0"
+
+
+def open_unit(v):
+    return 0 < v < 1 or "must lie in (0, 1)"
+
+
+def closed_unit(v):
+    return 0 <= v <= 1 or "must lie in [0, 1]"
+
+
+@dataclass(frozen=True)
+class TankConfig:
+    """``[tank]``: the tank's shape and how full it is."""
+
+    shape: str = _f("horizontal_cylinder", "-", "Scene: horizontal_cylinder, box or dam_break.",
+                    choices=("horizontal_cylinder", "box", "dam_break"))
+    diameter: float = _f(0.47, "m", "Inner diameter of the horizontal cylinder.", check=positive)
+    length: float = _f(0.94, "m",
+                       "horizontal_cylinder: length along its axis x (2D force is reported per this length). "
+                       "box/dam_break: inner length along the excitation axis y.", check=positive)
+    width: float = _f(0.2, "m", "box/dam_break: inner width along x (3D only; 2D force is per this width).",
+                      check=positive)
+    height: float = _f(0.4, "m", "box/dam_break: inner height along z.", check=positive)
+    fill: float = _f(0.5, "-", "Filling ratio: liquid depth over the diameter (cylinder) or height (box).",
+                     check=open_unit)
+    column_width: float = _f(0.05715, "m", "dam_break: width a of the initial water column (along y).",
+                             check=positive)
+    column_height: float = _f(0.1143, "m", "dam_break: height of the initial water column.", check=positive)
+
+
+@dataclass(frozen=True)
+class FluidConfig:
+    """``[fluid]``: the liquid and gravity (the paper's water)."""
+
+    density: float = _f(1000.0, "kg/m^3", "Liquid density rho.", check=positive)
+    viscosity: float = _f(1.0e-6, "m^2/s", "Kinematic viscosity nu (0 skips the viscous term).",
+                          check=non_negative)
+    gravity: float = _f(9.81, "m/s^2", "Gravitational acceleration g, along -z.", check=positive)
+
+
+@dataclass(frozen=True)
+class ExcitationConfig:
+    """``[excitation]``: the sway y(t) = A sin(2 pi f t) of the tank (eq. 9)."""
+
+    amplitude: float = _f(0.015, "m", "Sway amplitude A (0: a tank at rest).", check=non_negative)
+    frequency: float = _f(1.2, "Hz", "Sway frequency f.", check=positive)
+    ramp_periods: float = _f(0.0, "periods", "Smooth (half-cosine) ramp-up of the amplitude over this many periods.",
+                             check=non_negative)
+    initial_tilt: float = _f(0.0, "rad",
+                             "Free-decay start: the free surface is initially tilted by this angle about x "
+                             "(0: flat). Used for natural-frequency tests.", check=lambda v: abs(v) < 0.5 or "must be below 0.5 rad")
+
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    """``[numerics]``: discretisation and the model choices of the improved MPS method."""
+
+    dimension: int = _f(2, "-", "2 (the y-z cross-section, plane flow) or 3.", choices=(2, 3))
+    spacing: float = _f(0.01, "m", "Initial particle spacing l0.", check=positive)
+    dt: float = _f(5.0e-4, "s", "Time step (fixed), or the largest step when adaptive_dt is on.", check=positive)
+    t_end: float = _f(10.0, "s", "Simulated time.", check=positive)
+    adaptive_dt: bool = _f(False, "-", "Adapt dt to the Courant limit (never above dt).")
+    courant_max: float = _f(0.2, "-", "Courant limit u_max dt / l0: adaptive dt keeps under it, fixed dt stops above it.",
+                            check=positive)
+    speed_limit: float = _f(0.0, "m/s", "Stop when a particle is faster than this (0: 10 sqrt(g * tank size)).",
+                            check=non_negative)
+    kernel: str = _f("tian_wan", "-", "Weight function (eq. 3 is 'tian_wan'); see solver.kernels.KERNELS.")
+    re_number_density: float = _f(2.1, "l0", "Effective radius of number density and free-surface detection.",
+                                  check=positive)
+    re_gradient: float = _f(2.1, "l0", "Effective radius of the pressure gradient (eq. 4).", check=positive)
+    re_laplacian: float = _f(2.1, "l0", "Effective radius of the Laplacian (eq. 5-6), PPE and viscosity.",
+                             check=positive)
+    ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
+    gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7).",
+                      check=closed_unit)
+    surface_detector: str = _f("density_and_f_vector", "-",
+                               "Free-surface detector; see solver.surface.SURFACE_DETECTORS.")
+    beta: float = _f(0.8, "-", "Number-density threshold: n* < beta n0 is free surface.", check=open_unit)
+    alpha: float = _f(0.9, "-", "F-vector threshold (eq. 8): |F| > alpha |F|0 is free surface.", check=positive)
+    f_vector_density_limit: float = _f(0.97, "-",
+                                       "The F-vector test applies only to particles with n* < this times n0.",
+                                       check=positive)
+    boundary_model: str = _f("hydrostatic_dummy", "-",
+                             "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")
+    stabiliser: str = _f("collision", "-", "Guard against too-close pairs; see solver.stabilisers.STABILISERS.")
+    collision_distance: float = _f(0.5, "l0", "Collision model: pairs closer than this are pushed apart.",
+                                   check=positive)
+    restitution: float = _f(0.2, "-", "Collision model: coefficient of restitution.", check=closed_unit)
+    wall_clearance: float = _f(0.0, "l0", "Hard wall: fluid particles are kept at least this far inside the tank surface.",
+                               check=non_negative)
+    clamp_negative_pressure: bool = _f(True, "-", "Clamp negative pressures to 0 in the gradient (eq. 4).")
+    cg_tol: float = _f(1.0e-8, "-", "Relative residual at which the PPE's conjugate gradients stop.", check=positive)
+    cg_maxiter: int = _f(2000, "-", "Most CG iterations per step.", check=positive)
+    neighbour_skin: float = _f(0.4, "l0", "Verlet skin: neighbour candidates are rebuilt after a displacement of half this.",
+                               check=non_negative)
+    precision: str = _f("float64", "-", "Floating point precision: float64, float32, or mixed (float32 particles, float64 CG).",
+                        choices=("float64", "float32", "mixed"))
+    stop_when_periodic: bool = _f(False, "-", "End the case once the per-period force peaks settle (sweep framework).")
+    periodic_tolerance: float = _f(0.03, "-", "stop_when_periodic: relative spread of the last periodic_periods peaks.",
+                                   check=positive)
+    periodic_periods: int = _f(4, "periods", "stop_when_periodic: number of periods compared.", check=positive)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    """``[output]``: what each case records."""
+
+    interval: float = _f(0.01, "s", "Sampling interval of the time series (force, probes, energy...).", check=positive)
+    snapshot_interval: float = _f(0.0, "s", "Particle snapshots (HDF5) every this many seconds (0: none).",
+                                  check=non_negative)
+    checkpoint_interval: float = _f(0.0, "s", "Checkpoints (HDF5 particle state) every this many seconds (0: none).",
+                                    check=non_negative)
+    probes: tuple = _f((), "m",
+                       "Pressure probes on the wall as [[y, z], ...] (2D) or [[x, y, z], ...] (3D); empty: the scene's defaults.",
+                       sweepable=False)
+    gauges: tuple = _f((), "m", "Free-surface gauges at these y positions (empty: the scene's defaults).",
+                       sweepable=False)
+
+
+@dataclass(frozen=True)
+class CaseConfig:
+    """One case: every table of the job file, resolved and validated."""
+
+    tank: TankConfig = field(default_factory=TankConfig)
+    fluid: FluidConfig = field(default_factory=FluidConfig)
+    excitation: ExcitationConfig = field(default_factory=ExcitationConfig)
+    numerics: NumericsConfig = field(default_factory=NumericsConfig)
+    output: OutputConfig = field(default_factory=OutputConfig)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Plain nested dict (lists for tuples), suitable for TOML/JSON/netCDF attributes."""
+        out = {}
+        for table in dataclasses.fields(self):
+            sub = getattr(self, table.name)
+            out[table.name] = {f.name: _plain(getattr(sub, f.name)) for f in dataclasses.fields(sub)}
+        return out
+
+    def replace(self, **tables) -> "CaseConfig":
+        """A copy with some fields replaced: ``cfg.replace(numerics={'dt': 1e-3})``."""
+        d = self.to_dict()
+        for name, values in tables.items():
+            d[name].update(values)
+        return config_from_dict(d)
+
+
+TABLES = {f.name: f.type for f in dataclasses.fields(CaseConfig)}
+TABLE_CLASSES = {
+    "tank": TankConfig,
+    "fluid": FluidConfig,
+    "excitation": ExcitationConfig,
+    "numerics": NumericsConfig,
+    "output": OutputConfig,
+}
+
+
+def _plain(v):
+    if isinstance(v, tuple):
+        return [_plain(x) for x in v]
+    return v
+
+
+def field_info(key: str) -> dataclasses.Field:
+    """The dataclass field of a dotted key (``numerics.spacing``); ConfigError if unknown."""
+    table, _, name = key.partition(".")
+    if table not in TABLE_CLASSES:
+        raise ConfigError(f"{key}: unknown table '{table}' (tables: {', '.join(TABLE_CLASSES)})")
+    fields = {f.name: f for f in dataclasses.fields(TABLE_CLASSES[table])}
+    if name not in fields:
+        raise ConfigError(f"{key}: unknown key '{name}' in [{table}] (keys: {', '.join(fields)})")
+    return fields[name]
+
+
+def _coerce(key: str, f: dataclasses.Field, value):
+    want = f.type if isinstance(f.type, type) else {"float": float, "int": int, "bool": bool, "str": str,
+                                                     "tuple": tuple}[f.type]
+    if want is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{key}: expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{key}: must be finite, got {value!r}")
+    elif want is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise ConfigError(f"{key}: expected an integer, got {value!r}")
+    elif want is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected true or false, got {value!r}")
+    elif want is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: expected a string, got {value!r}")
+    elif want is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{key}: expected a list, got {value!r}")
+        value = tuple(tuple(float(x) for x in v) if isinstance(v, (list, tuple)) else float(v) for v in value)
+    meta = f.metadata
+    if meta.get("choices") is not None and value not in meta["choices"]:
+        raise ConfigError(f"{key}: must be one of {', '.join(map(str, meta['choices']))}, got {value!r}")
+    if meta.get("check") is not None:
+        ok = meta["check"](value)
+        if ok is not True:
+            raise ConfigError(f"{key}: {ok}, got {value!r}")
+    return value
+
+
+def config_from_dict(data: dict) -> CaseConfig:
+    """Validate a nested dict (one value per key, no sweep lists) into a :class:`CaseConfig`."""
+    if not isinstance(data, dict):
+        raise ConfigError("job: expected tables [tank], [fluid], [excitation], [numerics], [output]")
+    tables = {}
+    for table, values in data.items():
+        if table not in TABLE_CLASSES:
+            raise ConfigError(f"{table}: unknown table '{table}' (tables: {', '.join(TABLE_CLASSES)})")
+        if not isinstance(values, dict):
+            raise ConfigError(f"{table}: expected a table, got {values!r}")
+        kwargs = {}
+        for name, value in values.items():
+            key = f"{table}.{name}"
+            kwargs[name] = _coerce(key, field_info(key), value)
+        tables[table] = TABLE_CLASSES[table](**kwargs)
+    cfg = CaseConfig(**tables)
+    _check_cross(cfg)
+    return cfg
+
+
+def _check_cross(cfg: CaseConfig) -> None:
+    """Checks that involve several keys, and the model names against their registries."""
+    from . import boundary, kernels, ppe, stabilisers, surface
+
+    n = cfg.numerics
+    for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.ppe_source", ppe.PPE_SOURCES),
+                          ("numerics.surface_detector", surface.SURFACE_DETECTORS),
+                          ("numerics.boundary_model", boundary.BOUNDARY_MODELS),
+                          ("numerics.stabiliser", stabilisers.STABILISERS)):
+        name = getattr(n, key.split(".")[1])
+        if name not in registry:
+            raise ConfigError(f"{key}: unknown model {name!r} (known: {', '.join(sorted(registry))})")
+    t = cfg.tank
+    size = t.diameter if t.shape == "horizontal_cylinder" else min(t.length, t.height)
+    if n.spacing * 6 > size:
+        raise ConfigError(f"numerics.spacing: {n.spacing} m is too coarse for a tank of {size} m "
+                          f"(need at least 6 particles across)")
+    if t.shape == "dam_break" and (t.column_width >= t.length or t.column_height >= t.height):
+        raise ConfigError("tank.column_width: the water column must fit inside the box")
+    if cfg.output.interval < n.dt:
+        raise ConfigError(f"output.interval: {cfg.output.interval} s is shorter than numerics.dt = {n.dt} s")
+
+
+def describe_keys() -> list[tuple[str, str, str, str]]:
+    """(key, default, unit, doc) for every key: the README's table comes from here."""
+    rows = []
+    for table, cls in TABLE_CLASSES.items():
+        for f in dataclasses.fields(cls):
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            rows.append((f"{table}.{f.name}", repr(_plain(default)), f.metadata["unit"], f.metadata["doc"]))
+    return rows

@@ -1,0 +1,43 @@
+"""Weight functions W(r) of MPS, by name.
+
+Every kernel takes distances ``r`` and an effective radius ``re`` (both in m,
+any array module) and returns W >= 0, zero for r >= re.
+"""
+
+from __future__ import annotations
+
+KERNELS: dict[str, callable] = {}
+
+
+def register_kernel(name):
+    def deco(fn):
+        KERNELS[name] = fn
+        fn.kernel_name = name
+        return fn
+    return deco
+
+
+@register_kernel("tian_wan")
+def tian_wan_kernel(r, re, xp=None):
+    """Eq. (3) of Tian & Wan (MPSGPU-SJTU): W = re / (0.85 r + 0.15 re) - 1 for r < re.
+
+    Non-singular at r = 0 (W(0) = 1/0.15 - 1 = 5.67), monotonically decreasing,
+    W(re) = 0.  Dimensionless.
+    """
+    w = re / (0.85 * r + 0.15 * re) - 1.0
+    return w * (r < re)
+
+
+@register_kernel("koshizuka")
+def koshizuka_kernel(r, re, xp=None):
+    """The original MPS kernel (Koshizuka & Oka 1996): W = re / r - 1 for r < re.
+
+    Singular at r = 0; distances are floored at 1e-3 re to keep it finite.
+    """
+    rr = r * (r > 1e-3 * re) + 1e-3 * re * (r <= 1e-3 * re)
+    return (re / rr - 1.0) * (r < re)
+
+
+def kernel_code(name: str) -> int:
+    """Integer id of a kernel for the CUDA kernels (``KERNEL_ID`` in mps_common.cuh)."""
+    return sorted(KERNELS).index(name)

@@ -1,0 +1,102 @@
+"""The MPS operators as pure functions over pair lists (the NumPy reference).
+
+A pair list is three arrays: ``i``, ``j`` (particle indices, each unordered
+pair once) and the geometry of the pair at the current positions: ``rij``
+(r_j - r_i, shape (P, D), m), ``r`` (|r_ij|, m) and one weight array ``w``
+(W(r_ij), eq. 3) per effective radius.  Every function returns fresh arrays
+and takes an array module ``xp`` so that the same code runs on CuPy as a
+reference for the CUDA kernels.  Equation numbers are those of Tian & Wan
+(the reference study); symbols follow docs/glossary.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .kernels import KERNELS
+
+
+def scatter_add(xp, index, values, size):
+    """out[k] = sum of values where index == k; values of shape (P,) or (P, D)."""
+    if values.ndim == 1:
+        if xp is np:
+            return np.bincount(index, weights=values, minlength=size)
+        out = xp.zeros(size, dtype=values.dtype)
+        xp.add.at(out, index, values)
+        return out
+    return xp.stack([scatter_add(xp, index, values[:, k], size) for k in range(values.shape[1])], axis=1)
+
+
+def particle_number_density(xp, i, j, w, size):
+    """n_i = sum_{j != i} W(|r_j - r_i|)  [-]  (the MPS number density, used in eq. 7-8).
+
+    Each unordered pair (i, j) contributes W to both particles.
+    """
+    return scatter_add(xp, i, w, size) + scatter_add(xp, j, w, size)
+
+
+def f_vector(xp, i, j, rij, r, w, n0, dim, size):
+    """Eq. (8): F_i = D/n0 sum_j (r_i - r_j) / |r_ij| W(r_ij)  [-], the free-surface indicator vector.
+
+    ``rij`` is r_j - r_i, so particle i receives -rij/r W and j receives +rij/r W.
+    """
+    e = rij * (w / xp.maximum(r, 1e-300))[:, None]
+    return (dim / n0) * (scatter_add(xp, j, e, size) - scatter_add(xp, i, e, size))
+
+
+def laplacian(xp, i, j, w, phi_i, phi_j, n0, lambda0, dim, size_i, size_j=None, j_index=None):
+    """Eq. (5): <lap phi>_i = 2D / (n0 lambda0) sum_j (phi_j - phi_i) W(r_ij)  [phi / m^2].
+
+    ``phi_i``/``phi_j`` are the field values at the pair's two ends (shape (P,) or
+    (P, D)).  Returns the contribution to the ``i`` ends (size ``size_i``) and,
+    when ``size_j`` is given, to the ``j`` ends (indexed by ``j_index`` or ``j``).
+    """
+    c = 2.0 * dim / (n0 * lambda0)
+    diff = (phi_j - phi_i) * (w if (phi_i.ndim == 1) else w[:, None])
+    out_i = c * scatter_add(xp, i, diff, size_i)
+    if size_j is None:
+        return out_i
+    return out_i, -c * scatter_add(xp, j if j_index is None else j_index, diff, size_j)
+
+
+def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
+    """<div u> pair term: D/n0 (u_j - u_i) . (r_j - r_i) / |r_ij|^2 W(r_ij)  [1/s].
+
+    The MPS divergence model (the velocity part of eq. 7's source); it is
+    symmetric, so each pair adds the same value to both of its particles.
+    ``du`` is u_j - u_i.  Returns the per-pair value (scatter it to both ends).
+    """
+    return (dim / n0) * xp.sum(du * rij, axis=1) / xp.maximum(r * r, 1e-300) * w
+
+
+def pressure_gradient_pair(xp, rij, r, w, p_sum, n0, dim):
+    """Eq. (4) pair term: D/n0 (P_i + P_j) / |r_ij|^2 (r_j - r_i) W(r_ij)  [Pa/m].
+
+    The momentum-conserving gradient: particle i receives +term, particle j
+    receives -term (antisymmetric), so the sum over any closed set of pairs is zero
+    and the force that the liquid puts on the wall is the exact reaction.
+    """
+    return rij * ((dim / n0) * p_sum / xp.maximum(r * r, 1e-300) * w)[:, None]
+
+
+def lattice_constants(kernel: str, re: float, l0: float, dim: int):
+    """n0, lambda0 (eq. 6) and |F|0 (eq. 8) from a lattice particle.
+
+    n0 and lambda0 [m^2] are those of a fully surrounded particle of the
+    initial cubic lattice; |F|0 is |F| of a particle on a flat free surface of
+    that lattice (its half-space neighbours only), in the same units as eq. 8.
+    """
+    k = math.ceil(re / l0) + 1
+    ax = np.arange(-k, k + 1) * l0
+    grid = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
+    r = np.linalg.norm(grid, axis=1)
+    keep = r > 0
+    grid, r = grid[keep], r[keep]
+    w = KERNELS[kernel](r, re)
+    n0 = float(w.sum())
+    lambda0 = float((w * r * r).sum() / w.sum())
+    half = grid[:, -1] <= 1e-12 * l0
+    f = (dim / n0) * (-(grid[half] / r[half, None]) * w[half, None]).sum(axis=0)
+    return n0, lambda0, float(np.linalg.norm(f))

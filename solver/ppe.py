@@ -1,0 +1,40 @@
+"""Pressure Poisson equation: source terms by name, and the solve (eq. 7).
+
+The PPE is written as A P = b with A = -<lap> (eq. 5), symmetric positive
+definite once the free-surface particles are fixed at P = 0.  A source term
+returns b = -(right-hand side of eq. 7) for the fluid and wall unknowns.
+"""
+
+from __future__ import annotations
+
+PPE_SOURCES: dict[str, callable] = {}
+
+
+def register_source(name):
+    def deco(fn):
+        PPE_SOURCES[name] = fn
+        return fn
+    return deco
+
+
+@register_source("mixed")
+def mixed_source(divergence, number_density, n0, density, dt, gamma):
+    """Eq. (7), Tanaka & Masunaga's mixed source in Lee et al.'s form  [Pa/m^2]:
+
+    <lap P>_i = (1 - gamma) rho/dt <div u*>_i - gamma rho/dt^2 (n*_i - n0)/n0.
+    Returns b = -rhs.
+    """
+    return -((1.0 - gamma) * density / dt * divergence
+             - gamma * density / (dt * dt) * (number_density - n0) / n0)
+
+
+@register_source("density")
+def density_source(divergence, number_density, n0, density, dt, gamma):
+    """Koshizuka & Oka's original source: <lap P> = -rho/dt^2 (n* - n0)/n0 (eq. 7 with gamma = 1)."""
+    return density / (dt * dt) * (number_density - n0) / n0
+
+
+@register_source("divergence")
+def divergence_source(divergence, number_density, n0, density, dt, gamma):
+    """Velocity-divergence source only: <lap P> = rho/dt <div u*> (eq. 7 with gamma = 0)."""
+    return -(density / dt * divergence)

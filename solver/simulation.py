@@ -1,0 +1,399 @@
+"""One case of the improved MPS method: the semi-implicit step and its diagnostics.
+
+The step (Tian & Wan, section 1; docs/method.md):
+
+1. explicit part: u* = u + dt (nu <lap u> + g - a_tank(t)), r* = r + dt u*  (eq. 2, 5);
+2. stabiliser on u*, r* (collision model by default);
+3. number density n* and free surface (n* < beta n0, F-vector of eq. 8);
+4. PPE with the mixed source of eq. 7, P = 0 on the free surface, Jacobi-PCG
+   warm-started from the previous pressure; dummy pressures from the boundary model;
+5. correction u = u* - dt/rho <grad P> (eq. 4, negative pressures clamped),
+   r = r* + dt (u - u*);
+6. hard wall: no fluid particle gets closer than wall_clearance l0 to the tank surface.
+
+Everything happens in the tank's frame: walls never move and the sway enters
+as the body force -a_tank(t).  The physics only talks to the backend object.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import boundary, ppe, stabilisers, surface
+from .backend import Backend, StaticSetup
+from .config import CaseConfig
+from .geometry import Scene, build_particles, default_gauges, default_probes, make_scene
+from .operators import lattice_constants
+
+OPERATORS = ("number_density", "gradient", "laplacian")
+
+
+class InstabilityError(RuntimeError):
+    """The run became unstable; ``time``, ``cause`` and ``advice`` say when, why and what to change."""
+
+    def __init__(self, time: float, cause: str, advice: str):
+        super().__init__(f"unstable at t = {time:.4f} s: {cause}; {advice}")
+        self.time, self.cause, self.advice = time, cause, advice
+        self.series = None  # what was recorded up to the failure (set by Simulation.run)
+
+
+def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float):
+    """Sway y(t) = s(t) A sin(2 pi f t) (eq. 9) with a half-cosine ramp s; returns (y, y', y'') [m, m/s, m/s^2]."""
+    w = 2.0 * math.pi * frequency
+    sn, cs = math.sin(w * t), math.cos(w * t)
+    tr = ramp_periods / frequency
+    if tr > 0 and t < tr:
+        k = math.pi / tr
+        s, s1, s2 = 0.5 * (1 - math.cos(k * t)), 0.5 * k * math.sin(k * t), 0.5 * k * k * math.cos(k * t)
+    else:
+        s, s1, s2 = 1.0, 0.0, 0.0
+    a = amplitude
+    return s * a * sn, s1 * a * sn + s * a * w * cs, s2 * a * sn + 2 * s1 * a * w * cs - s * a * w * w * sn
+
+
+@dataclass
+class Series:
+    """Time series recorded every output interval (host arrays once finished)."""
+
+    columns: dict = field(default_factory=dict)
+
+    def append(self, **values):
+        for k, v in values.items():
+            self.columns.setdefault(k, []).append(v)
+
+    def arrays(self) -> dict:
+        return {k: np.asarray(v) for k, v in self.columns.items()}
+
+    def __len__(self):
+        return len(self.columns.get("time", ()))
+
+
+class Simulation:
+    """The state and step of one case; ``run`` advances to t_end and returns the recorded :class:`Series`."""
+
+    def __init__(self, cfg: CaseConfig, backend: Backend):
+        self.cfg, self.backend = cfg, backend
+        n = cfg.numerics
+        self.l0, self.dim = n.spacing, n.dimension
+        self.scene: Scene = make_scene(cfg)
+        ps = build_particles(cfg, self.scene)
+        self.particles = ps
+        self.nf, self.nw, self.nd = ps.n_fluid, ps.n_wall, ps.n_dummy
+        if self.nf == 0:
+            raise ValueError("the scene holds no fluid particle: check tank.fill and numerics.spacing")
+        l0, d = self.l0, self.dim
+        self.radii = {"number_density": n.re_number_density * l0, "gradient": n.re_gradient * l0,
+                      "laplacian": n.re_laplacian * l0}
+        self.n0, self.lambda0, f0 = {}, {}, {}
+        for op, re in self.radii.items():
+            self.n0[op], self.lambda0[op], f0[op] = lattice_constants(n.kernel, re, l0, d)
+        self.f0 = f0["number_density"]
+        pos = ps.positions
+        walls = pos[self.nf:self.nf + self.nw]
+        dummies = pos[self.nf + self.nw:]
+        _, nearest = cKDTree(walls).query(dummies)
+        self.dummy_nearest = nearest.astype(np.int64)
+        self.dummy_offset = dummies - walls[nearest]
+        backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
+                                  n.neighbour_skin * l0, n.precision, self.dummy_nearest, self.dummy_offset))
+        xp = backend.xp
+        self.xp = xp
+        fl = cfg.fluid
+        self.rho, self.nu, self.g = fl.density, fl.viscosity, fl.gravity
+        self.particle_volume = l0 ** d * self.scene.force_scale   # [m^3] (2D: times the tank's length)
+        self.mass = self.rho * self.particle_volume                  # [kg]
+        self.liquid_mass = self.mass * self.nf
+        self.pos = backend.asarray(pos[:self.nf])
+        self.vel = xp.zeros_like(self.pos)
+        z = pos[:self.nf + self.nw, d - 1]
+        self.pressure = backend.asarray(np.maximum(self.rho * self.g * (self.scene.z_fill - z), 0.0))
+        self.pressure_dummy = xp.zeros(self.nd, dtype=self.pressure.dtype)
+        self.dummy_offset_dev = backend.asarray(self.dummy_offset)
+        self.dummy_nearest_dev = backend.asarray(self.dummy_nearest, dtype=np.int64)
+        self.t, self.steps = 0.0, 0
+        self.surface_detector = surface.SURFACE_DETECTORS[n.surface_detector]
+        self.need_f = surface.needs_f_vector(n.surface_detector)
+        self.source = ppe.PPE_SOURCES[n.ppe_source]
+        self.boundary_model = boundary.BOUNDARY_MODELS[n.boundary_model]
+        self.stabiliser = stabilisers.STABILISERS[n.stabiliser]
+        size = self.scene.radius if self.scene.name == "horizontal_cylinder" else float(self.scene.half_extent.max())
+        self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * 2 * size)
+        self._probe_setup(walls)
+        self.last = {}
+        # reference number density of each wall particle: its value with the tank full of liquid, so that a
+        # staircase wall's gaps are not read as compression or free surface (n0 of the lattice for fluid rows)
+        self.wall_reference_density = self._wall_reference_density(cfg)
+        self.n0_rows = backend.asarray(np.concatenate([np.full(self.nf, self.n0["number_density"]),
+                                                       self.wall_reference_density]))
+
+    # ------------------------------------------------------------------ helpers
+    def _wall_reference_density(self, cfg) -> np.ndarray:
+        """Number density [-] of each wall particle with every lattice site inside the tank filled."""
+        from .kernels import KERNELS
+        from dataclasses import replace
+        full = build_particles(replace(cfg, excitation=replace(cfg.excitation, initial_tilt=0.0),
+                                       tank=replace(cfg.tank, fill=0.999999)), self.scene)
+        p = full.positions
+        lattice_fluid = p[:full.n_fluid]
+        # sites above the fill level: the same lattice as this case's particles
+        pts = np.concatenate([lattice_fluid, self.particles.positions[self.nf:]])
+        tree = cKDTree(pts)
+        walls = self.particles.positions[self.nf:self.nf + self.nw]
+        re = self.radii["number_density"]
+        pairs = tree.query_ball_point(walls, re, return_sorted=False)
+        kern = KERNELS[cfg.numerics.kernel]
+        out = np.empty(self.nw)
+        for k, js in enumerate(pairs):
+            r = np.linalg.norm(pts[js] - walls[k], axis=1)
+            out[k] = kern(r[r > 0], re).sum()
+        return out
+
+    def _probe_setup(self, walls):
+        out = self.cfg.output
+        probes = np.asarray(out.probes, float) if len(out.probes) else default_probes(self.scene, self.l0)
+        if probes.ndim != 2 or probes.shape[1] != self.dim:
+            raise ValueError(f"output.probes: expected points of {self.dim} coordinates, got {out.probes!r}")
+        k = 2 if self.dim == 2 else 4
+        _, idx = cKDTree(walls).query(probes, k=k)
+        self.probes = probes
+        self.probe_index = self.backend.asarray(self.nf + np.atleast_2d(idx), dtype=np.int64)
+        g = np.asarray(out.gauges, float) if len(out.gauges) else default_gauges(self.scene)
+        self.gauges = g.ravel()
+
+    def body_acceleration(self, t: float) -> np.ndarray:
+        """g - a_tank(t) [m/s^2] in the tank's frame, shape (D,)."""
+        e = self.cfg.excitation
+        _, _, acc = tank_motion(t, e.amplitude, e.frequency, e.ramp_periods)
+        b = np.zeros(self.dim)
+        b[self.dim - 1] = -self.g
+        b[self.dim - 2] = -acc
+        return b
+
+    def time_step(self) -> float:
+        n = self.cfg.numerics
+        if not n.adaptive_dt:
+            return n.dt
+        umax = float(self.xp.sqrt(self.xp.max(self.xp.sum(self.vel * self.vel, axis=1))))
+        return min(n.dt, n.courant_max * self.l0 / max(umax, 1e-12))
+
+    # --------------------------------------------------------------------- step
+    def step(self) -> dict:
+        """Advance one time step; returns this step's force, CG statistics and dt (device scalars where possible)."""
+        xp, be, n = self.xp, self.backend, self.cfg.numerics
+        nf, l0 = self.nf, self.l0
+        dt = self.time_step()
+        body_h = self.body_acceleration(self.t)
+        body = be.asarray(body_h)
+        # 1. explicit part at r^n
+        visc_wall = None
+        if self.nu > 0:
+            nb = be.neighbours(self.pos)
+            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu)
+            u_star = self.vel + dt * (visc + body)
+        else:
+            u_star = self.vel + dt * body
+        pos_star = self.pos + dt * u_star
+        nb = be.neighbours(pos_star)
+        # 2. stabiliser
+        dv, _ = self.stabiliser(be, nb, u_star, n, l0)
+        if dv is not None:
+            u_star += dv
+            pos_star += dt * dv
+        # 3. number density and free surface
+        n_star = be.number_density(nb)
+        n0 = self.n0["number_density"]
+        f_norm = be.f_vector_norm(nb) if self.need_f else None
+        surf_f = self.surface_detector(xp, n_star[:nf], f_norm, n0, self.f0, n.beta, n.alpha, n.f_vector_density_limit)
+        surf_w = (n_star[nf:] < n.beta * self.n0_rows[nf:]) | ~be.fluid_wall_contact(nb)
+        keep = ~xp.concatenate([surf_f, surf_w])
+        # 4. PPE
+        div = be.divergence(nb, u_star)
+        b = self.source(div, n_star, self.n0_rows, self.rho, dt, n.gamma) * keep
+        a, diag = be.ppe_matrix(nb, keep)
+        p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
+        p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body)
+        # 5. correction
+        if n.clamp_negative_pressure:
+            pc, pdc = xp.maximum(p, 0.0), xp.maximum(p_dummy, 0.0)
+        else:
+            pc, pdc = p, p_dummy
+        grad, wall_sum = be.pressure_gradient(nb, pc, pdc)
+        u_new = u_star - (dt / self.rho) * grad
+        pos_new = pos_star - (dt * dt / self.rho) * grad
+        # 6. hard wall
+        pos_new, u_new = self._hard_wall(pos_new, u_new)
+        force = self.particle_volume * wall_sum
+        if visc_wall is not None:
+            force = force + self.mass * visc_wall
+        force_momentum = self.liquid_mass * body - self.mass * xp.sum(u_new - self.vel, axis=0) / dt
+        self.pos, self.vel, self.pressure, self.pressure_dummy = pos_new, u_new, p, p_dummy
+        self.t += dt
+        self.steps += 1
+        self.last = {"n_star": n_star, "keep": keep, "surface_fluid": surf_f}
+        if not math.isfinite(res) or (iters >= n.cg_maxiter and res > 1e3 * n.cg_tol):
+            raise InstabilityError(self.t, f"the PPE did not converge (residual {res:.3g} after {iters} iterations)",
+                                   "reduce numerics.dt or check the configuration")
+        return {"force": force, "force_momentum": force_momentum, "cg_iterations": iters, "cg_residual": res,
+                "dt": dt}
+
+    def _hard_wall(self, pos, vel):
+        """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity."""
+        xp = self.xp
+        clearance = self.cfg.numerics.wall_clearance * self.l0
+        phi = self.scene.signed_distance(pos, xp)
+        bad = phi > -clearance
+        if bool(bad.any()):
+            idx = xp.nonzero(bad)[0]
+            p = pos[idx]
+            normal = self.scene.outward_normal(p, 1e-3 * self.l0, xp)
+            pos[idx] = p - ((phi[idx] + clearance)[:, None]) * normal
+            vn = xp.sum(vel[idx] * normal, axis=1)
+            vel[idx] = vel[idx] - (xp.maximum(vn, 0.0)[:, None]) * normal
+        return pos, vel
+
+    def check(self, dt: float) -> None:
+        """Stop with a clear message on NaN, a particle outside the tank, a speed or Courant number over its limit."""
+        xp, n = self.xp, self.cfg.numerics
+        u2 = xp.sum(self.vel * self.vel, axis=1)
+        umax = float(xp.sqrt(xp.max(u2)))
+        if not math.isfinite(umax) or not bool(xp.isfinite(self.pressure).all()):
+            raise InstabilityError(self.t, "NaN in the velocities or pressures", "reduce numerics.dt")
+        if umax > self.speed_limit:
+            raise InstabilityError(self.t, f"a particle moves at {umax:.3g} m/s (limit {self.speed_limit:.3g} m/s)",
+                                   "reduce numerics.dt, or raise numerics.speed_limit if the flow is really that fast")
+        courant = umax * dt / self.l0
+        if not n.adaptive_dt and courant > n.courant_max:
+            raise InstabilityError(self.t, f"Courant number {courant:.3g} over numerics.courant_max = {n.courant_max}",
+                                   "reduce numerics.dt or set numerics.adaptive_dt = true")
+        if float(self.scene.signed_distance(self.pos, xp).max()) > 0:
+            raise InstabilityError(self.t, "a fluid particle left the tank", "reduce numerics.dt")
+
+    # -------------------------------------------------------------- diagnostics
+    def diagnostics(self) -> dict:
+        """Host values at the current state: probes, gauges, kinetic energy, volume, free-surface count."""
+        xp, be, nf, d, l0 = self.xp, self.backend, self.nf, self.dim, self.l0
+        probe_p = be.to_host(xp.mean(self.pressure[self.probe_index], axis=1))
+        pos = self.pos
+        y, z = pos[:, d - 2], pos[:, d - 1]
+        sel = xp.abs(pos[:, 0]) < l0 if d == 3 else None
+        elev = []
+        for yg in self.gauges:
+            m = xp.abs(y - yg) < l0
+            if sel is not None:
+                m &= sel
+            elev.append(float(xp.max(xp.where(m, z, -xp.inf))) + 0.5 * l0 - self.scene.z_fill if bool(m.any())
+                        else float("nan"))
+        ke = 0.5 * self.mass * float(xp.sum(self.vel * self.vel))
+        n_star = self.last.get("n_star")
+        if n_star is None:
+            volume = self.particle_volume * nf
+            n_surface = 0
+        else:
+            surf = self.last["surface_fluid"]
+            ratio = xp.where(surf, 1.0, self.n0["number_density"] / n_star[:nf])
+            volume = self.particle_volume * float(xp.sum(ratio))
+            n_surface = int(xp.sum(surf))
+        return {"probe_pressure": probe_p, "elevation": np.asarray(elev), "kinetic_energy": ke, "volume": volume,
+                "n_surface": n_surface}
+
+    # ---------------------------------------------------------------- state i/o
+    def state(self) -> dict:
+        """Host copy of everything a resumed run needs (checkpoints)."""
+        be = self.backend
+        return {"t": self.t, "steps": self.steps, "positions": be.to_host(self.pos), "velocities": be.to_host(self.vel),
+                "pressure": be.to_host(self.pressure), "pressure_dummy": be.to_host(self.pressure_dummy),
+                "neighbour_reference": be.to_host(be.reference_positions())}
+
+    def load_state(self, s: dict) -> None:
+        be = self.backend
+        self.t, self.steps = float(s["t"]), int(s["steps"])
+        self.pos, self.vel = be.asarray(s["positions"]), be.asarray(s["velocities"])
+        self.pressure, self.pressure_dummy = be.asarray(s["pressure"]), be.asarray(s["pressure_dummy"])
+        be.restore_neighbours(be.asarray(s["neighbour_reference"]))
+
+    def snapshot(self) -> dict:
+        """Host arrays of one particle snapshot: fluid and wall positions, velocities, pressure and type."""
+        be = self.backend
+        return {"time": self.t, "position": be.to_host(self.pos), "velocity": be.to_host(self.vel),
+                "pressure": be.to_host(self.pressure[:self.nf]),
+                "wall_position": self.particles.positions[self.nf:self.nf + self.nw],
+                "wall_pressure": be.to_host(self.pressure[self.nf:])}
+
+    # ---------------------------------------------------------------------- run
+    def run(self, t_end: float | None = None, *, series: Series | None = None, on_sample=None,
+            on_snapshot=None, on_checkpoint=None, progress=None, stop=None) -> Series:
+        """Advance to ``t_end`` (default numerics.t_end), sampling every output.interval.
+
+        Callbacks (all optional): ``on_sample(series)``, ``on_snapshot(sim)``,
+        ``on_checkpoint(sim, series)``, ``progress(t, t_end)``; ``stop(series)``
+        returning True ends the run early (``stop_when_periodic``).  On an
+        instability the :class:`InstabilityError` carries the series so far.
+        """
+        out = self.cfg.output
+        t_end = self.cfg.numerics.t_end if t_end is None else t_end
+        series = series if series is not None else Series()
+        eps = 1e-9
+        interval = out.interval
+        next_sample = (len(series) + 1) * interval if len(series) else interval
+        if self.t == 0 and len(series) == 0:
+            self._record(series, np.zeros(3), np.zeros(3), 0, 0.0, self.cfg.numerics.dt)
+            next_sample = interval
+        next_snap = (math.floor(self.t / out.snapshot_interval + eps) + 1) * out.snapshot_interval \
+            if out.snapshot_interval > 0 else math.inf
+        next_ckpt = (math.floor(self.t / out.checkpoint_interval + eps) + 1) * out.checkpoint_interval \
+            if out.checkpoint_interval > 0 else math.inf
+        if on_snapshot is not None and self.t == 0 and out.snapshot_interval > 0:
+            on_snapshot(self)
+        acc_f = acc_m = None
+        acc_n, acc_it, max_res = 0, 0, 0.0
+        try:
+            while self.t < t_end - eps:
+                r = self.step()
+                acc_f = r["force"] if acc_f is None else acc_f + r["force"]
+                acc_m = r["force_momentum"] if acc_m is None else acc_m + r["force_momentum"]
+                acc_n += 1
+                acc_it += r["cg_iterations"]
+                max_res = max(max_res, r["cg_residual"])
+                if self.steps % self.backend.check_every == 0:
+                    self.check(r["dt"])
+                if self.t >= next_sample - eps:
+                    self.check(r["dt"])
+                    self._record(series, self.backend.to_host(acc_f / acc_n), self.backend.to_host(acc_m / acc_n),
+                                 acc_it / acc_n, max_res, r["dt"])
+                    acc_f = acc_m = None
+                    acc_n, acc_it, max_res = 0, 0, 0.0
+                    next_sample += interval
+                    if on_sample is not None:
+                        on_sample(series)
+                    if progress is not None:
+                        progress(self.t, t_end)
+                    if stop is not None and stop(series):
+                        break
+                if self.t >= next_snap - eps:
+                    if on_snapshot is not None:
+                        on_snapshot(self)
+                    next_snap += out.snapshot_interval
+                if self.t >= next_ckpt - eps:
+                    if on_checkpoint is not None:
+                        on_checkpoint(self, series)
+                    next_ckpt += out.checkpoint_interval
+        except InstabilityError as exc:
+            exc.series = series
+            raise
+        return series
+
+    def _record(self, series: Series, force, force_m, iters, res, dt):
+        d = self.diagnostics()
+        pad = lambda v: np.concatenate([np.zeros(3 - self.dim), np.asarray(v, float)])  # noqa: E731
+        f = pad(force) if len(force) == self.dim else np.asarray(force)
+        fm = pad(force_m) if len(force_m) == self.dim else np.asarray(force_m)
+        e = self.cfg.excitation
+        y, _, _ = tank_motion(self.t, e.amplitude, e.frequency, e.ramp_periods)
+        series.append(time=self.t, force=f, force_momentum=fm, probe_pressure=d["probe_pressure"],
+                      elevation=d["elevation"], kinetic_energy=d["kinetic_energy"], volume=d["volume"],
+                      n_surface=d["n_surface"], cg_iterations=float(iters), cg_residual=float(res), dt=float(dt),
+                      tank_displacement=y)

@@ -1,0 +1,42 @@
+"""Free-surface detectors by name.
+
+A detector marks fluid particles whose pressure is fixed at P = 0 in the PPE.
+Wall particles are always judged by their number density alone (their
+neighbourhood is one-sided by construction, so the F-vector says nothing of
+them) and a wall particle that no fluid particle reaches is left out of the
+PPE altogether.
+"""
+
+from __future__ import annotations
+
+SURFACE_DETECTORS: dict[str, callable] = {}
+
+
+def register_detector(name):
+    def deco(fn):
+        SURFACE_DETECTORS[name] = fn
+        return fn
+    return deco
+
+
+@register_detector("density")
+def density_detector(xp, number_density, f_norm, n0, f0, beta, alpha, density_limit):
+    """Koshizuka & Oka: n*_i < beta n0."""
+    return number_density < beta * n0
+
+
+@register_detector("density_and_f_vector")
+def density_and_f_vector_detector(xp, number_density, f_norm, n0, f0, beta, alpha, density_limit):
+    """The reference's rule: n*_i < beta n0, or |F|_i > alpha |F|0 (eq. 8) where n*_i < density_limit n0.
+
+    The F-vector catches surface particles whose number density is high
+    (splashes pressed together, the surface of a thin jet) that the density test misses.
+    """
+    by_density = number_density < beta * n0
+    if f_norm is None:
+        return by_density
+    return by_density | ((f_norm > alpha * f0) & (number_density < density_limit * n0))
+
+
+def needs_f_vector(name: str) -> bool:
+    return name == "density_and_f_vector"
