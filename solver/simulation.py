@@ -338,16 +338,16 @@ class Simulation:
         series = series if series is not None else Series()
         eps = 1e-9
         interval = out.interval
-        next_sample = (len(series) + 1) * interval if len(series) else interval
-        if self.t == 0 and len(series) == 0:
+        if len(series) == 0:
             self._record(series, np.zeros(3), np.zeros(3), 0, 0.0, self.cfg.numerics.dt)
-            next_sample = interval
+            if on_snapshot is not None and out.snapshot_interval > 0:
+                on_snapshot(self)
+        # sample k (k = 0 is the initial state) is taken at the first step reaching t = k interval
+        next_sample = len(series) * interval
         next_snap = (math.floor(self.t / out.snapshot_interval + eps) + 1) * out.snapshot_interval \
             if out.snapshot_interval > 0 else math.inf
-        next_ckpt = (math.floor(self.t / out.checkpoint_interval + eps) + 1) * out.checkpoint_interval \
-            if out.checkpoint_interval > 0 else math.inf
-        if on_snapshot is not None and self.t == 0 and out.snapshot_interval > 0:
-            on_snapshot(self)
+        # checkpoints fall on samples, so that a resumed run continues the same interval means
+        ckpt_every = max(1, round(out.checkpoint_interval / interval)) if out.checkpoint_interval > 0 else 0
         acc_f = acc_m = None
         acc_n, acc_it, max_res = 0, 0, 0.0
         try:
@@ -371,16 +371,15 @@ class Simulation:
                         on_sample(series)
                     if progress is not None:
                         progress(self.t, t_end)
+                    if ckpt_every and (len(series) - 1) % ckpt_every == 0 and on_checkpoint is not None \
+                            and self.t < t_end - eps:
+                        on_checkpoint(self, series)
                     if stop is not None and stop(series):
                         break
                 if self.t >= next_snap - eps:
                     if on_snapshot is not None:
                         on_snapshot(self)
                     next_snap += out.snapshot_interval
-                if self.t >= next_ckpt - eps:
-                    if on_checkpoint is not None:
-                        on_checkpoint(self, series)
-                    next_ckpt += out.checkpoint_interval
         except InstabilityError as exc:
             exc.series = series
             raise
