@@ -1,0 +1,130 @@
+"""``sweepmps theory`` and ``sweepmps analyze``: argument setup and entry points.
+
+The sweep CLI (sweepmps.cli) adds these as sub-commands::
+
+    p = sub.add_parser("theory"); add_theory_arguments(p); p.set_defaults(func=theory_main)
+    p = sub.add_parser("analyze"); add_analyze_arguments(p); p.set_defaults(func=analyze_main)
+
+Both return an exit status: 0 on success, 2 on a user mistake (one line on stderr).
+Run standalone with ``python -m analysis.cli theory JOB.toml`` / ``analyze DIR``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+__all__ = ["add_theory_arguments", "theory_main", "add_analyze_arguments", "analyze_main", "main"]
+
+
+def add_theory_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser.add_argument("job", help="job file (TOML)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a job-file key (repeatable), e.g. --set tank.fill=0.3")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--modes", type=int, default=4, help="number of natural frequencies to print (default 4)")
+    parser.add_argument("--resolution", type=int, default=None, help="finite-element cells per side (default 24)")
+    return parser
+
+
+def add_analyze_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser.add_argument("dir", help="the sweep's output folder (holding sweep.nc)")
+    parser.add_argument("--skip-periods", type=int, default=3, help="start-up periods not counted (default 3)")
+    parser.add_argument("--cutoff-factor", type=float, default=4.0,
+                        help="low-pass cutoff in multiples of the sway frequency (default 4)")
+    return parser
+
+
+def _err(msg: str) -> int:
+    print(f"sweepmps: error: {msg}", file=sys.stderr)
+    return 2
+
+
+def _num(v):
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def theory_main(args) -> int:
+    """Natural frequencies of the job's tank and the linear force amplitude of each case."""
+    from solver.config import ConfigError
+
+    try:
+        from sweepmps.jobfile import load_job
+    except ImportError as exc:
+        return _err(f"the job-file reader (sweepmps.jobfile) is not available: {exc}")
+    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, solve_modes
+
+    res = args.resolution or DEFAULT_RESOLUTION
+    try:
+        job = load_job(args.job, overrides=list(args.overrides or []))
+    except (ConfigError, ValueError) as exc:
+        return _err(str(exc))
+    if not job.cases:
+        return _err(f"{args.job}: the job has no case")
+    first = job.cases[0].config
+    try:
+        freqs = natural_frequencies(first, args.modes, resolution=res)
+        modes = solve_modes(first, res)
+    except ValueError as exc:
+        return _err(str(exc))
+    tanks = {}
+    cases = []
+    for c in job.cases:
+        e = c.config.excitation
+        try:
+            fa = force_amplitude(c.config, e.frequency, e.amplitude, resolution=res)
+        except ValueError as exc:
+            return _err(f"case {c.case_id}: {exc}")
+        cases.append({"frequency": float(e.frequency), "amplitude": float(e.amplitude),
+                      "linear_force_amplitude_n": _num(fa)})
+        tanks[c.case_id] = c.config
+    if args.json:
+        print(json.dumps({"natural_frequencies_hz": [float(f) for f in freqs], "cases": cases}))
+        return 0
+    t = first.tank
+    print(f"tank: {t.shape}, fill {t.fill}" + (f", D = {t.diameter} m, L = {t.length} m"
+                                              if t.shape == "horizontal_cylinder" else
+                                              f", {t.length} x {t.width} x {t.height} m"))
+    print("natural frequencies (linear potential flow, transverse modes):")
+    anti = modes.antisymmetric[:len(freqs)]
+    for k, (f, a) in enumerate(zip(freqs, anti), 1):
+        print(f"  mode {k}: {f:8.4f} Hz  ({'antisymmetric, excited by sway' if a else 'symmetric, not excited'})")
+    print(f"liquid mass {modes.exact_liquid_mass:.2f} kg; frozen (high-frequency) mass {modes.frozen_mass:.2f} kg; "
+          f"first mode's effective mass {modes.effective_mass[modes.antisymmetric][0]:.2f} kg")
+    print(f"{'case':<28} {'f [Hz]':>8} {'A [m]':>8} {'linear |F| [N]':>15}")
+    for c, row in zip(job.cases, cases):
+        fa = row["linear_force_amplitude_n"]
+        print(f"{c.case_id:<28} {row['frequency']:8.4g} {row['amplitude']:8.4g} "
+              f"{(f'{fa:15.2f}' if fa is not None else 'inf (resonance)'):>15}")
+    if len({(c.config.tank, c.config.fluid) for c in job.cases}) > 1:
+        print("note: the cases' tanks differ; the natural frequencies above are the first case's")
+    return 0
+
+
+def analyze_main(args) -> int:
+    """Figures and DIR/analysis/report.md of a finished (or partial) sweep."""
+    from .report import AnalysisError, build_report
+
+    try:
+        path = build_report(args.dir, skip_periods=args.skip_periods, cutoff_factor=args.cutoff_factor)
+    except AnalysisError as exc:
+        return _err(str(exc))
+    print(f"wrote {path} and its figures")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m analysis.cli")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = add_theory_arguments(sub.add_parser("theory", help="linear sloshing theory of a job's tank"))
+    p.set_defaults(func=theory_main)
+    p = add_analyze_arguments(sub.add_parser("analyze", help="figures and report of a sweep"))
+    p.set_defaults(func=analyze_main)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,241 @@
+"""Peak extraction from sloshing force histories.
+
+Definitions (all on the zero-phase low-pass filtered force):
+
+* **Filter** -- :func:`lowpass`: 4th-order Butterworth, applied forwards and
+  backwards with ``scipy.signal.filtfilt`` (zero phase, effective order 8,
+  amplitude response |H|^2).  The MPS pressure force is noisy at the time-step
+  scale; the filter removes that noise without shifting the peaks in time.
+  The cutoff is ``cutoff_factor * frequency`` (default 4 f: keeps the first
+  three harmonics of the sway, which carry the impact shape of the double peaks).
+* **Period** -- the excitation period T = 1/f; period k covers
+  [k T, (k+1) T).  The first ``skip_periods`` periods (start-up transient) are
+  not counted.
+* **Per-period maximum** -- max |F_y| within one complete period.
+* **Peak force** -- the mean of the per-period maxima (:func:`peak_force`).
+* **Double peak** -- within each half period of the same sign (F_y > 0 or
+  F_y < 0, the lobe between two zero crossings of the filtered F_y; a crossing
+  counts only once |F_y| leaves a dead band of 10 % of max |F_y|), the local
+  maxima of |F_y| that are separated by at least ``min_separation`` of a period
+  and whose prominence exceeds ``min_prominence`` of the lobe's maximum.  The
+  *first* peak is the earlier of the two largest such maxima (the impact when
+  the liquid runs up the wall), the *second* the later one (the fall-back).  A
+  lobe with a single maximum is not double-peaked.
+* **Steady-state onset** -- the first period index k such that every
+  per-period maximum from k on lies within ``tolerance`` (default 10 %) of the
+  mean of the last third of the per-period maxima.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy import signal
+
+__all__ = ["lowpass", "peak_force", "period_peaks", "PeakStats", "steady_onset", "double_peaks"]
+
+
+def lowpass(time, sig, cutoff_hz):
+    """Zero-phase low-pass filter of ``sig`` sampled at ``time`` [s].
+
+    Butterworth of order 4 (``scipy.signal.butter``) run forwards and backwards
+    (``scipy.signal.filtfilt``), so there is no phase lag.  The sampling rate
+    is taken from the median time step.  Works along the first axis.  If the
+    cutoff is at or above the Nyquist frequency, or the series is too short
+    for ``filtfilt``'s padding, the signal is returned unchanged (a copy).
+    """
+    t = np.asarray(time, float)
+    x = np.asarray(sig, float)
+    if t.size < 2:
+        return x.copy()
+    dt = float(np.median(np.diff(t)))
+    if not dt > 0:
+        return x.copy()
+    nyq = 0.5 / dt
+    if not (0 < cutoff_hz < nyq):
+        return x.copy()
+    b, a = signal.butter(4, cutoff_hz / nyq)
+    padlen = 3 * max(len(a), len(b))
+    if x.shape[0] <= padlen:
+        return x.copy()
+    good = np.isfinite(x)
+    if not good.all():
+        # fill gaps (NaN samples) by interpolation so that one bad sample does not spoil the series
+        if x.ndim != 1 or good.sum() < 2:
+            return x.copy()
+        x = np.interp(t, t[good], x[good])
+    return signal.filtfilt(b, a, x, axis=0)
+
+
+def _clean(time, force):
+    t = np.asarray(time, float).ravel()
+    f = np.asarray(force, float).ravel()
+    n = min(t.size, f.size)
+    t, f = t[:n], f[:n]
+    ok = np.isfinite(t) & np.isfinite(f)
+    return t[ok], f[ok]
+
+
+def _period_maxima(t, f_abs, frequency, skip_periods):
+    period = 1.0 / frequency
+    t0 = t[0]
+    n_complete = int(math.floor((t[-1] - t0) / period + 1e-9))
+    out = []
+    for k in range(int(skip_periods), n_complete):
+        m = (t >= t0 + k * period) & (t < t0 + (k + 1) * period)
+        if m.sum() >= 2:
+            out.append(float(f_abs[m].max()))
+        else:
+            out.append(float("nan"))
+    return np.asarray(out)
+
+
+def peak_force(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0) -> float:
+    """Mean of the per-period maxima of |F_y| [N] after the first ``skip_periods`` periods.
+
+    The force is low-pass filtered (:func:`lowpass`, cutoff ``cutoff_factor * frequency``)
+    first.  Returns NaN when fewer than one complete period remains after the skipped ones,
+    or when the frequency is not positive.
+    """
+    if not (frequency and frequency > 0 and math.isfinite(frequency)):
+        return float("nan")
+    t, f = _clean(time, force_y)
+    if t.size < 4:
+        return float("nan")
+    ff = lowpass(t, f, cutoff_factor * frequency)
+    maxima = _period_maxima(t, np.abs(ff), frequency, skip_periods)
+    maxima = maxima[np.isfinite(maxima)]
+    if maxima.size == 0:
+        return float("nan")
+    return float(maxima.mean())
+
+
+def steady_onset(maxima, tolerance=0.1) -> int | None:
+    """First index k from which every value of ``maxima`` lies within ``tolerance`` of the final mean.
+
+    The final mean is the mean of the last third (at least one) of the values.
+    Returns None for an empty input or when not even the last value qualifies.
+    """
+    m = np.asarray(maxima, float)
+    m = m[np.isfinite(m)]
+    if m.size == 0:
+        return None
+    final = m[-max(1, m.size // 3):].mean()
+    if final == 0:
+        return 0
+    inside = np.abs(m - final) <= tolerance * abs(final)
+    if not inside[-1]:
+        return None
+    # last index that is outside, plus one
+    bad = np.nonzero(~inside)[0]
+    return int(bad[-1] + 1) if bad.size else 0
+
+
+def double_peaks(t, f, frequency, min_separation=0.08, min_prominence=0.05, t_start=None, hysteresis=0.1):
+    """First and second peaks of the double-peaked half periods.
+
+    ``f`` is the (filtered) force; lobes are the stretches between sign changes of f, where a
+    sign change needs |f| to exceed ``hysteresis`` times max |f| (a dead band about zero).
+    Returns a list of (t_first, first, t_second, second) with the peak values of |f| [N], one per
+    double-peaked lobe that starts after ``t_start``.  See the module docstring for the definition.
+    """
+    t = np.asarray(t, float)
+    f = np.asarray(f, float)
+    period = 1.0 / frequency
+    # the sign with a dead band of +-hysteresis max|f|: small excursions across zero (filter ringing
+    # between two peaks of one lobe) do not end a lobe; a zero stretch keeps the previous sign
+    band = hysteresis * float(np.max(np.abs(f))) if f.size else 0.0
+    sgn = np.where(f > band, 1, np.where(f < -band, -1, 0))
+    nz = np.nonzero(sgn)[0]
+    if nz.size == 0:
+        return []
+    fill = np.maximum.accumulate(np.where(sgn != 0, np.arange(f.size), -1))
+    sgn = np.where(fill >= 0, sgn[np.maximum(fill, 0)], 0)
+    cross = np.nonzero(sgn[1:] * sgn[:-1] < 0)[0] + 1
+    edges = np.concatenate([[0], cross, [f.size]])
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    dist = max(1, int(round(min_separation * period / dt)))
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        # only complete lobes (bounded by two crossings)
+        if a == 0 or b == f.size or b - a < 3:
+            continue
+        if t_start is not None and t[a] < t_start:
+            continue
+        lobe = np.maximum(sgn[a] * f[a:b], 0.0)     # |f| where f has the lobe's sign
+        top = lobe.max()
+        if top <= 0:
+            continue
+        padded = np.concatenate([[0.0], lobe, [0.0]])
+        idx, _ = signal.find_peaks(padded, distance=dist, prominence=min_prominence * top)
+        idx = idx - 1
+        if idx.size < 2:
+            continue
+        two = np.sort(idx[np.argsort(lobe[idx])[-2:]])
+        i1, i2 = a + two[0], a + two[1]
+        out.append((float(t[i1]), float(abs(f[i1])), float(t[i2]), float(abs(f[i2]))))
+    return out
+
+
+@dataclass
+class PeakStats:
+    """Per-period statistics of one force history (all forces in N, times in s)."""
+
+    frequency: float
+    n_periods: int = 0
+    maxima: list = field(default_factory=list)      # per-period maxima of |F_y| after the skipped periods
+    mean: float = float("nan")                      # = peak_force(...)
+    std: float = float("nan")                       # standard deviation of the per-period maxima
+    spread: float = float("nan")                    # (max - min) / mean of the per-period maxima
+    n_double: int = 0                               # double-peaked half periods (after the skipped periods)
+    double_fraction: float = float("nan")           # n_double over the half periods counted
+    first_peak: float = float("nan")                # mean first (impact) peak of the double-peaked half periods
+    second_peak: float = float("nan")               # mean second (fall-back) peak
+    steady_onset_period: int | None = None          # period index (counted from t = 0) of the steady state
+    steady_onset_time: float = float("nan")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def period_peaks(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0, tolerance=0.1,
+                 min_separation=0.08, min_prominence=0.05) -> PeakStats:
+    """Per-period maxima, their mean and spread, double peaks and the steady-state onset.
+
+    ``tolerance`` sets the steady-state band (fraction of the final mean);
+    ``min_separation`` (fraction of a period) and ``min_prominence`` (fraction of the
+    half period's maximum) define two distinct peaks of one half period.
+    """
+    st = PeakStats(frequency=float(frequency))
+    if not (frequency and frequency > 0):
+        return st
+    t, f = _clean(time, force_y)
+    if t.size < 4:
+        return st
+    ff = lowpass(t, f, cutoff_factor * frequency)
+    all_max = _period_maxima(t, np.abs(ff), frequency, 0)
+    onset = steady_onset(all_max)
+    st.steady_onset_period = onset
+    if onset is not None:
+        st.steady_onset_time = float(t[0] + onset / frequency)
+    m = all_max[int(skip_periods):]
+    m = m[np.isfinite(m)]
+    st.n_periods = int(m.size)
+    st.maxima = [float(v) for v in m]
+    if m.size == 0:
+        return st
+    st.mean = float(m.mean())
+    st.std = float(m.std())
+    st.spread = float((m.max() - m.min()) / m.mean()) if m.mean() > 0 else float("nan")
+    t_start = t[0] + skip_periods / frequency
+    dp = double_peaks(t, ff, frequency, min_separation, min_prominence, t_start=t_start)
+    n_half = max(1, 2 * m.size)
+    st.n_double = len(dp)
+    st.double_fraction = len(dp) / n_half
+    if dp:
+        arr = np.asarray(dp)
+        st.first_peak = float(arr[:, 1].mean())
+        st.second_peak = float(arr[:, 3].mean())
+    return st

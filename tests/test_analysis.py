@@ -1,0 +1,199 @@
+"""Peak extraction, the theory CLI and the sweep report (analysis.*)."""
+
+import argparse
+import json
+import math
+
+import numpy as np
+import pytest
+
+from analysis.peaks import double_peaks, lowpass, peak_force, period_peaks, steady_onset
+
+
+def _t(freq, periods, fs=200.0):
+    return np.arange(0, periods / freq, 1 / fs)
+
+
+def test_lowpass_zero_phase():
+    t = _t(1.0, 10)
+    rng = np.random.default_rng(0)
+    clean = np.sin(2 * np.pi * t)
+    out = lowpass(t, clean + 0.3 * rng.standard_normal(t.size), 4.0)
+    mid = slice(100, -100)
+    assert np.sqrt(np.mean((out[mid] - clean[mid]) ** 2)) < 0.08
+    # zero phase: the peak of the filtered sinusoid is where the sinusoid's is
+    k = np.argmax(lowpass(t, clean, 4.0)[mid])
+    assert abs(t[mid][k] % 1.0 - 0.25) < 0.01
+
+
+def test_peak_force_sinusoid_with_noise():
+    f = 1.2
+    t = _t(f, 20)
+    rng = np.random.default_rng(1)
+    y = 150.0 * np.sin(2 * np.pi * f * t) + 20 * rng.standard_normal(t.size)
+    assert abs(peak_force(t, y, f) - 150.0) < 5.0
+    assert abs(peak_force(t, y, f, skip_periods=3, cutoff_factor=4.0) - 150.0) < 5.0
+
+
+def test_peak_force_skips_transient_and_short_series():
+    f = 1.0
+    t = _t(f, 10)
+    y = 100 * np.sin(2 * np.pi * f * t)
+    y[t < 3] *= 5                      # a big start-up transient in the first 3 periods
+    assert abs(peak_force(t, y, f) - 100) < 3
+    assert math.isnan(peak_force(t[t < 3.5], y[t < 3.5], f))
+    assert math.isnan(peak_force(t, y, 0.0))
+
+
+def _double_peak_signal(f, t, a1=280.0, a2=120.0):
+    """Each half period: an impact (width 0.05 T) at 0.12 T then a fall-back at 0.35 T after the crossing."""
+    T = 1 / f
+    y = np.zeros_like(t)
+    for k in range(int(t[-1] * f) + 2):
+        for sgn, t0 in ((1, k * T), (-1, k * T + T / 2)):
+            y += sgn * (a1 * np.exp(-((t - t0 - 0.12 * T) / (0.05 * T)) ** 2)
+                        + a2 * np.exp(-((t - t0 - 0.35 * T) / (0.05 * T)) ** 2))
+    return y
+
+
+def test_double_peaks_found():
+    f = 1.2
+    t = _t(f, 15, fs=400)
+    y = _double_peak_signal(f, t)
+    st = period_peaks(t, y, f, cutoff_factor=10.0)
+    assert st.n_periods == 11          # 14 complete periods in 12.5 s, 3 skipped
+    assert abs(st.mean - 280) < 0.05 * 280        # the 10 f low-pass blunts the 0.05 T wide impact a little
+    assert st.double_fraction > 0.9
+    assert abs(st.first_peak - 280) < 15 and abs(st.second_peak - 120) < 15
+    # a plain sinusoid has no double peak
+    st1 = period_peaks(t, 100 * np.sin(2 * np.pi * f * t), f)
+    assert st1.n_double == 0 and math.isnan(st1.first_peak)
+    assert double_peaks(t, 100 * np.sin(2 * np.pi * f * t), f) == []
+
+
+def test_steady_onset():
+    maxima = np.array([10, 50, 80, 95, 99, 100, 101, 100, 99, 100, 100, 101.0])
+    assert steady_onset(maxima, 0.1) == 3
+    assert steady_onset(np.full(6, 5.0)) == 0
+    f = 1.0
+    t = _t(f, 30)
+    y = 100 * (1 - np.exp(-t / 3.0)) * np.sin(2 * np.pi * f * t)
+    st = period_peaks(t, y, f)
+    assert st.steady_onset_period is not None and 5 <= st.steady_onset_period <= 9
+    assert st.spread > 0 and st.std > 0
+
+
+# ---------------------------------------------------------------- theory CLI
+def _theory_args(job, *extra):
+    from analysis.cli import add_theory_arguments
+
+    p = argparse.ArgumentParser()
+    add_theory_arguments(p)
+    return p.parse_args([str(job), *extra])
+
+
+def test_theory_json(tmp_path, capsys):
+    pytest.importorskip("sweepmps.jobfile", reason="sweepmps.jobfile (the sweep engineer's) is not there yet")
+    from analysis.cli import theory_main
+
+    job = tmp_path / "job.toml"
+    job.write_text("[tank]\nfill = 0.5\n[excitation]\nfrequency = [1.0, 1.4]\namplitude = 0.015\n"
+                   "[numerics]\nspacing = 0.02\n")
+    assert theory_main(_theory_args(job, "--json")) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"natural_frequencies_hz", "cases"}
+    assert abs(out["natural_frequencies_hz"][0] - 1.197) < 3e-3
+    assert [c["frequency"] for c in out["cases"]] == [1.0, 1.4]
+    assert all(set(c) == {"frequency", "amplitude", "linear_force_amplitude_n"} for c in out["cases"])
+    assert 80 < out["cases"][0]["linear_force_amplitude_n"] < 150
+    # --set changes the tank
+    assert theory_main(_theory_args(job, "--json", "--set", "tank.fill=0.3")) == 0
+    out3 = json.loads(capsys.readouterr().out)
+    assert out3["natural_frequencies_hz"][0] < out["natural_frequencies_hz"][0]
+    # a user mistake: one line, status 2
+    assert theory_main(_theory_args(job, "--set", "tank.fill=2")) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "tank.fill" in err[0]
+    assert theory_main(_theory_args(tmp_path / "missing.toml")) == 2
+
+
+# -------------------------------------------------------------------- report
+def _synthetic_sweep(directory, with_snapshots=True):
+    import xarray as xr
+    from solver import config_from_dict
+
+    freqs = [1.0, 1.2]
+    time = np.arange(0, 8.0, 0.01)
+    nf, nt = len(freqs), time.size
+    force = np.zeros((nf, nt, 3))
+    cfgs, ids = [], []
+    rng = np.random.default_rng(2)
+    for i, f in enumerate(freqs):
+        force[i, :, 1] = (100 + 100 * i) * np.sin(2 * np.pi * f * time) + 5 * rng.standard_normal(nt)
+        cfg = config_from_dict({"excitation": {"frequency": f}, "numerics": {"spacing": 0.02, "t_end": 8.0}})
+        cfgs.append(json.dumps(cfg.to_dict()))
+        ids.append(f"frequency={f:g}_abc{i}")
+    force[1, -100:, :] = np.nan                        # a case that stopped early
+    ds = xr.Dataset(
+        {"force": (("frequency", "time", "component"), force),
+         "force_momentum": (("frequency", "time", "component"), force),
+         "peak_force": (("frequency",), [100.0, 200.0]),
+         "probe_pressure": (("frequency", "time", "probe"), np.zeros((nf, nt, 2))),
+         "elevation": (("frequency", "time", "gauge"), np.zeros((nf, nt, 3))),
+         "kinetic_energy": (("frequency", "time"), np.zeros((nf, nt))),
+         "status": (("frequency",), ["done", "unstable"]),
+         "backend": (("frequency",), ["numpy", "numpy"]),
+         "device": (("frequency",), ["cpu", "cpu"]),
+         "wall_time": (("frequency",), [12.5, 13.0]),
+         "n_fluid": (("frequency",), [216, 216]),
+         "case_id": (("frequency",), ids),
+         "config": (("frequency",), cfgs)},
+        coords={"frequency": freqs, "time": time, "component": ["x", "y", "z"]})
+    ds.to_netcdf(directory / "sweep.nc", engine="h5netcdf")
+    if with_snapshots:
+        import h5py
+        (directory / "snapshots").mkdir()
+        with h5py.File(directory / "snapshots" / f"{ids[0]}.h5", "w") as h:
+            for k, ts in enumerate((7.0, 7.5)):
+                g = h.create_group(f"{k:06d}")
+                g.attrs["time"] = ts
+                g.create_dataset("position", data=rng.uniform(-0.2, 0, (50, 2)))
+                g.create_dataset("velocity", data=np.zeros((50, 2)))
+                g.create_dataset("pressure", data=rng.uniform(0, 2000, 50))
+                g.create_dataset("wall_position", data=rng.uniform(-0.24, 0.24, (30, 2)))
+    return ids
+
+
+def test_report_from_synthetic_dataset(tmp_path, capsys):
+    from analysis.cli import add_analyze_arguments, analyze_main
+
+    ids = _synthetic_sweep(tmp_path)
+    p = argparse.ArgumentParser()
+    add_analyze_arguments(p)
+    assert analyze_main(p.parse_args([str(tmp_path)])) == 0
+    out = tmp_path / "analysis"
+    for name in ("force_histories.png", "peak_force.png", "snapshots.png", "report.md"):
+        assert (out / name).exists() and (out / name).stat().st_size > 1000 if name.endswith(".png") \
+            else (out / name).stat().st_size > 0, name
+    text = (out / "report.md").read_text()
+    assert ids[0] in text and "unstable" in text and "numpy" in text
+    # the recomputed mean of the per-period maxima of the 1.0 Hz case (amplitude 100 N) is in the table
+    from analysis.report import case_records, load_sweep
+    ds = load_sweep(tmp_path)
+    recs = case_records(ds)
+    ds.close()
+    assert abs(recs[0].stats.mean - 100) < 5 and abs(recs[1].stats.mean - 200) < 8
+    assert 80 < recs[0].linear_force < 150       # linear theory at 1.0 Hz, A = 15 mm
+    assert f"{recs[0].stats.mean:.1f}" in text
+
+
+def test_analyze_user_mistakes(tmp_path, capsys):
+    from analysis.cli import add_analyze_arguments, analyze_main
+
+    p = argparse.ArgumentParser()
+    add_analyze_arguments(p)
+    assert analyze_main(p.parse_args([str(tmp_path / "nope")])) == 2
+    assert analyze_main(p.parse_args([str(tmp_path)])) == 2          # a folder without sweep.nc
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "sweep.nc" in err[1]
+    assert not (tmp_path / "analysis").exists()

@@ -1,0 +1,75 @@
+"""Linear sloshing theory (analysis.linear) against known values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis.linear import (HALF_FULL_CIRCLE_LAMBDA_R, TankParams, force_amplitude, natural_frequencies,
+                             rectangular_frequencies, solve_modes, tank_params)
+
+CYL = TankParams()   # D = 0.47, L = 0.94, half full
+
+
+def test_half_full_circle_first_mode():
+    f1 = natural_frequencies(CYL, 1)[0]
+    lam_r = (2 * math.pi * f1) ** 2 * 0.235 / 9.81
+    assert abs(lam_r / HALF_FULL_CIRCLE_LAMBDA_R - 1) < 5e-3
+    assert abs(f1 - 1.197) < 2e-3
+
+
+def test_half_full_circle_converges():
+    errs = []
+    for n in (4, 8, 16):
+        m = solve_modes(CYL, n)
+        errs.append(abs(m.omega[0] ** 2 * 0.235 / 9.81 / HALF_FULL_CIRCLE_LAMBDA_R - 1))
+    assert errs[1] < errs[0] and errs[2] <= errs[1] * 1.01
+    assert errs[-1] < 1e-3        # 0.1 % target (the literature value has 5 digits)
+
+
+@pytest.mark.parametrize("fill", [0.3, 0.5, 0.7])
+def test_rectangle_against_formula(fill):
+    p = TankParams(shape="box", length=0.6, height=0.4, width=0.2, fill=fill)
+    f = natural_frequencies(p, 4)
+    exact = rectangular_frequencies(0.6, fill * 0.4, 9.81, 4)
+    assert np.all(np.abs(f / exact - 1) < 5e-3)
+
+
+def test_mass_identity_and_first_mode_mass():
+    m = solve_modes(CYL)
+    assert m.mass_identity_error < 1e-8
+    assert abs(m.exact_liquid_mass - 1000 * 0.94 * math.pi * 0.235 ** 2 / 2) < 1e-9
+    anti = m.effective_mass[m.antisymmetric]
+    assert anti[0] > 0.9 * anti.sum()          # the first mode carries most of the sloshing mass
+    assert not m.antisymmetric[1]              # the second mode is symmetric, not excited
+
+
+def test_force_limits_and_resonance():
+    m = solve_modes(CYL)
+    A = 0.015
+    f_low = 0.01
+    rigid = (2 * math.pi * f_low) ** 2 * A * m.exact_liquid_mass
+    assert abs(force_amplitude(CYL, f_low, A) / rigid - 1) < 1e-3
+    f_high = 200.0
+    frozen = (2 * math.pi * f_high) ** 2 * A * (m.exact_liquid_mass - m.effective_mass.sum())
+    assert abs(force_amplitude(CYL, f_high, A) / frozen - 1) < 1e-2
+    f1 = m.frequency_hz[0]
+    near = force_amplitude(CYL, [0.9 * f1, 0.97 * f1, 0.99 * f1], A)
+    assert near[0] < near[1] < near[2] and near[2] > 1000
+    assert abs(force_amplitude(CYL, 0.99 * f1, 2 * A) / near[2] - 2) < 1e-9   # linear in A
+    damped = force_amplitude(CYL, f1, A, damping_ratio=0.05)
+    assert math.isfinite(damped) and damped > near[0]
+
+
+def test_fill_dependence_and_config_input():
+    from solver import config_from_dict
+
+    cfg = config_from_dict({"tank": {"fill": 0.3}})
+    p = tank_params(cfg)
+    assert p.fill == 0.3
+    f03 = natural_frequencies(cfg, 1)[0]
+    f05 = natural_frequencies(CYL, 1)[0]
+    f08 = natural_frequencies(TankParams(fill=0.8), 1)[0]
+    assert f03 < f05 < f08
+    with pytest.raises(ValueError):
+        tank_params({"tank": {"shape": "dam_break"}})
