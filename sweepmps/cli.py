@@ -1,0 +1,122 @@
+"""The ``sweepmps`` command line.
+
+::
+
+    sweepmps run JOB.toml [--out DIR] [--backend numpy|cupy|auto] [--set KEY=VALUE ...] [--force] [--dry-run]
+    sweepmps gather DIR
+    sweepmps analyze DIR ...          (analysis.cli)
+    sweepmps theory JOB.toml [--json] (analysis.cli)
+
+Exit status: 0 success, 1 some case failed, 2 a usage or input mistake
+(reported as one line on stderr before anything runs).
+Under ``mpiexec -n N`` / ``srun`` every rank runs cases from a shared queue.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__
+
+
+def _default_out(job_path: str) -> str:
+    return str(Path("runs") / Path(job_path).stem)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="sweepmps", description="Improved-MPS sloshing solver: parameter sweeps.")
+    p.add_argument("--version", action="version", version=f"sweepmps {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    r = sub.add_parser("run", help="run (or resume) every case of a job file",
+                       description="Run every case of JOB (a TOML job file; list values are swept). "
+                                   "Completed cases in --out are skipped; failed/unfinished ones are rerun.")
+    r.add_argument("job", metavar="JOB.toml")
+    r.add_argument("--out", metavar="DIR", help="output folder (default: runs/<job name>)")
+    r.add_argument("--backend", choices=("numpy", "cupy", "auto"), default="auto",
+                   help="array backend (auto: the GPU of the node-local rank if there is one, else NumPy)")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a key, VALUE as TOML (e.g. numerics.spacing=0.02, "
+                        "'excitation.frequency=[1.1,1.2]'); repeatable")
+    r.add_argument("--force", action="store_true", help="rerun every case, also completed ones")
+    r.add_argument("--dry-run", action="store_true",
+                   help="list the cases (ids, swept values, particles, cost); run and write nothing")
+    g = sub.add_parser("gather", help="(re)build DIR/sweep.nc from the case files there",
+                       description="Gather DIR/cases/*.nc into DIR/sweep.nc (missing cases: status unfinished).")
+    g.add_argument("dir", metavar="DIR")
+    g.add_argument("--output", metavar="FILE", help="write here instead of DIR/sweep.nc")
+    a = sub.add_parser("analyze", help="analyse a sweep's results (analysis.cli)", add_help=False)
+    a.set_defaults(lazy="analyze")
+    t = sub.add_parser("theory", help="linear theory of a job's tank (analysis.cli)", add_help=False)
+    t.set_defaults(lazy="theory")
+    return p
+
+
+def _lazy(command: str, argv: list) -> int:
+    try:
+        from analysis import cli as acli
+
+        add = getattr(acli, f"add_{command}_arguments")
+        fn = getattr(acli, f"{command}_main")
+    except (ImportError, AttributeError) as exc:
+        print(f"sweepmps: error: '{command}' is not available: analysis.cli could not be loaded ({exc})",
+              file=sys.stderr)
+        return 2
+    p = argparse.ArgumentParser(prog=f"sweepmps {command}")
+    add(p)
+    args = p.parse_args(argv)
+    return int(fn(args) or 0)
+
+
+def cmd_run(args) -> int:
+    from .jobfile import JobError, load_job
+    from .mpi import world
+    from .runner import run_job
+
+    comm = world()
+    try:
+        job = load_job(args.job, args.overrides)
+    except JobError as exc:
+        if comm.rank == 0:
+            print(f"sweepmps: error: {exc}", file=sys.stderr)
+        return 2
+    out = args.out or _default_out(args.job)
+    return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm)
+
+
+def cmd_gather(args) -> int:
+    from .dataset import gather
+
+    d = Path(args.dir)
+    if not (d / "job.json").is_file():
+        print(f"sweepmps: error: {d}: not a sweepmps output folder (no job.json)", file=sys.stderr)
+        return 2
+    try:
+        path = gather(d, args.output)
+    except (OSError, ValueError) as exc:
+        print(f"sweepmps: error: gather {d}: {exc}", file=sys.stderr)
+        return 2
+    print(f"sweepmps: wrote {path}", file=sys.stderr)
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ("analyze", "theory"):
+        return _lazy(argv[0], argv[1:])
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "run":
+            return cmd_run(args)
+        if args.command == "gather":
+            return cmd_gather(args)
+    except KeyboardInterrupt:
+        print("sweepmps: interrupted", file=sys.stderr)
+        return 130
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,172 @@
+"""The command line end to end, in one process: a tiny sweep, reproducibility and every kind of bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import TINY
+from sweepmps.dataset import open_netcdf
+
+SERIES = ["force", "force_momentum", "probe_pressure", "elevation", "kinetic_energy", "volume", "cg_iterations",
+          "cg_residual", "dt", "tank_displacement", "n_surface"]
+SCALARS = ["peak_force", "status", "backend", "device", "wall_time", "n_fluid", "n_particles", "case_id", "config"]
+PEAKS = ["--set", "numerics.t_end=1.0", "--set", "excitation.frequency=[4.5, 5.0]", "--set", "excitation.amplitude=0.003"]
+
+
+def test_tiny_sweep_end_to_end(run_cli, tmp_path):
+    out = tmp_path / "out"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", *PEAKS)
+    assert r.returncode == 0, r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    assert dict(ds.sizes)["frequency"] == 2 and ds.sizes["component"] == 3
+    assert ds.sizes["time"] == 101
+    np.testing.assert_allclose(ds["time"].values, np.arange(101) * 0.01)
+    for v in SERIES:
+        assert ds[v].dims[:2] == ("frequency", "time"), v
+        assert "units" in ds[v].attrs and "long_name" in ds[v].attrs
+    assert ds["force"].dims == ("frequency", "time", "component")
+    for v in SCALARS:
+        assert ds[v].dims == ("frequency",), v
+    assert list(ds["status"].values) == ["ok", "ok"]
+    assert np.isfinite(ds["peak_force"].values).all() and (ds["peak_force"].values > 0).all()
+    assert ds["force"].attrs["units"] == "N"
+    assert json.loads(str(ds["config"].values[0]))["excitation"]["frequency"] == 4.5
+    assert "sweepmps_version" in ds.attrs and "created" in ds.attrs and "[tank]" in ds.attrs["job_text"]
+    assert len(list((out / "cases").glob("*.nc"))) == 2 and not list((out / "checkpoints").iterdir())
+    # gather again at any time
+    r = run_cli("gather", out)
+    assert r.returncode == 0, r.stderr
+    ds2 = open_netcdf(out / "sweep.nc")
+    np.testing.assert_array_equal(ds2["force"].values, ds["force"].values)
+
+
+def test_same_job_twice_gives_identical_values(run_cli, tmp_path, tiny_baseline):
+    _, a = tiny_baseline
+    out = tmp_path / "again"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy")
+    assert r.returncode == 0, r.stderr
+    b = open_netcdf(out / "sweep.nc")
+    for v in SERIES + ["peak_force", "n_fluid", "n_particles"]:
+        np.testing.assert_array_equal(a[v].values, b[v].values, err_msg=v)
+    assert list(a["case_id"].values) == list(b["case_id"].values)
+    # and into the same folder: nothing to do
+    mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "cases").iterdir()}
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy")
+    assert r.returncode == 0 and "3 case(s) already done" in r.stderr
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "cases").iterdir()} == mtimes
+
+
+def test_dry_run_writes_nothing(run_cli, tmp_path):
+    out = tmp_path / "dry"
+    r = run_cli("run", TINY, "--out", out, "--dry-run")
+    assert r.returncode == 0, r.stderr
+    assert "frequency=1.2_" in r.stdout and "235" in r.stdout and "cost" in r.stdout
+    assert not out.exists()
+
+
+def _bad(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _tiny_with(tmp_path, old, new):
+    return _bad(tmp_path, "job.toml", TINY.read_text().replace(old, new))
+
+
+@pytest.mark.parametrize("make,extra,needle", [
+    (lambda d: _tiny_with(d, "spacing = 0.03", "spacng = 0.03"), (), "numerics.spacng"),
+    (lambda d: _bad(d, "job.toml", TINY.read_text() + "\n[extras]\na = 1\n"), (), "extras"),
+    (lambda d: _tiny_with(d, "spacing = 0.03", 'spacing = "fine"'), (), "numerics.spacing"),
+    (lambda d: _tiny_with(d, "spacing = 0.03", "spacing = -1"), (), "numerics.spacing"),
+    (lambda d: _tiny_with(d, "frequency = [1.0, 1.2, 1.4]", "frequency = [1.0, 1.2, -1.4]"), (), "excitation.frequency"),
+    (lambda d: _bad(d, "job.toml", "this is [not toml"), (), "not a valid TOML"),
+    (lambda d: d / "missing.toml", (), "missing.toml"),
+    (lambda d: TINY, ("--set", "numerics.dt"), "KEY=VALUE"),
+    (lambda d: TINY, ("--set", "numerics.dt=-1e-3"), "numerics.dt"),
+    (lambda d: TINY, ("--set", "output.interval=1e-4"), "output.interval"),
+])
+def test_bad_input_one_line_exit_2_nothing_written(run_cli, tmp_path, make, extra, needle):
+    out = tmp_path / "out"
+    r = run_cli("run", make(tmp_path), "--out", out, *extra)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert needle in lines[0] and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_unwritable_output_folder(run_cli, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("a regular file")
+    r = run_cli("run", TINY, "--out", blocker / "sub" / "out")
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "not a folder" in r.stderr and "Traceback" not in r.stderr
+    r = run_cli("run", TINY, "--out", blocker)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_folder_of_another_job_is_refused(run_cli, tmp_path, tiny_baseline):
+    import shutil
+
+    src, _ = tiny_baseline
+    out = tmp_path / "other"
+    shutil.copytree(src, out)
+    before = sorted((p.name, p.stat().st_mtime_ns) for p in out.rglob("*"))
+    r = run_cli("run", TINY, "--out", out, "--set", "numerics.t_end=0.2")
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "different job" in r.stderr
+    assert sorted((p.name, p.stat().st_mtime_ns) for p in out.rglob("*")) == before
+
+
+def test_gather_errors(run_cli, tmp_path):
+    r = run_cli("gather", tmp_path)
+    assert r.returncode == 2 and "no job.json" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_checkpoint_resume_equals_uninterrupted(run_cli, tmp_path, tiny_baseline):
+    """Every case crashes after its first checkpoint (test hook); the rerun resumes from it."""
+    _, base = tiny_baseline
+    out = tmp_path / "resume"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy",
+                env={"SWEEPMPS_FAIL_CASE": "*", "SWEEPMPS_FAIL_AT": "16"})
+    assert r.returncode == 1
+    ds = open_netcdf(out / "sweep.nc")
+    assert all(s.startswith("failed: RuntimeError: injected failure") for s in ds["status"].values)
+    assert len(list((out / "checkpoints").glob("*.h5"))) == 3
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("resuming at t = 0.100 s") == 3
+    ds = open_netcdf(out / "sweep.nc")
+    assert list(ds["status"].values) == ["ok"] * 3
+    for v in SERIES:
+        np.testing.assert_array_equal(ds[v].values, base[v].values, err_msg=v)
+    assert not list((out / "checkpoints").iterdir())
+
+
+def test_periodic_stop_and_snapshots(run_cli, tmp_path):
+    import h5py
+
+    out = tmp_path / "per"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--set", "excitation.frequency=[5.0]",
+                "--set", "excitation.amplitude=0.003", "--set", "numerics.t_end=3.0",
+                "--set", "numerics.stop_when_periodic=true", "--set", "numerics.periodic_periods=2",
+                "--set", "numerics.periodic_tolerance=0.5", "--set", "output.snapshot_interval=0.1")
+    assert r.returncode == 0, r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    t_stop = float(ds["simulated_time"].values[0])
+    assert 1.0 <= t_stop < 3.0 - 1e-9      # 3 warm-up + 2 compared periods = 1.0 s at 5 Hz
+    (snap,) = (out / "snapshots").glob("*.h5")
+    with h5py.File(snap) as h:
+        assert len(h) >= 10
+        g = h["000001"]
+        assert set(g) == {"position", "velocity", "pressure", "type"}
+        assert g["position"].shape[0] == g["type"].shape[0] == g["pressure"].shape[0]
+
+
+def test_analyze_dispatch_reports_missing_module_or_runs(run_cli, tmp_path):
+    r = run_cli("theory", TINY)
+    assert r.returncode in (0, 2)
+    if r.returncode == 2:
+        assert "Traceback" not in r.stderr
