@@ -1,0 +1,571 @@
+"""The CuPy backend: cell-list neighbour search, gather kernels, CSR PPE and a sync-free PCG on one GPU.
+
+Same operators, signatures and semantics as :class:`solver.backend_numpy.NumpyBackend` (the spec).
+The CUDA RawKernels live in the ``*_ker.cu`` files beside this module, sharing ``mps_common.cuh``;
+they are compiled once per process and configuration (dimension, kernel, precision) and cached.
+
+Design (docs/performance.md):
+
+* neighbour search: cells of size r_max + skin, particle indices sorted by cell (``cupy.argsort``),
+  candidate lists (CSR, both directions) rebuilt only when some fluid particle has moved more
+  than half the skin since the last build -- as NumpyBackend; walls and dummies never move, so their
+  cell order, the walls' static number density and the wall-wall PPE entries are set up once;
+* operators: one thread per particle (row) looping over its candidates, keeping the pairs within
+  r_max at the current positions (no pair arrays, no scatter atomics; per-block atomics only for
+  the force on the walls);
+* PPE: CSR on the GPU (count, scan, fill), rows = fluid + wall unknowns, identity rows for the
+  free surface and dry walls;
+* CG: ``fast`` (default) -- two fused kernels per iteration, scalars kept on the device, the
+  residual read back only every ``cg_check`` iterations (finished iterations are device-side no-ops,
+  so x and the iteration count are those of NumPy's loop); ``cupyx`` --
+  ``cupyx.scipy.sparse.linalg.cg`` with the Jacobi preconditioner as a LinearOperator
+  (choose with ``CupyBackend(cg="cupyx")`` or the environment variable ``SWEEPMPS_CG=cupyx``).
+
+Precision: ``float64``; ``float32`` (particles and CG in float32, CG dot products in double);
+``mixed`` (float32 particles, float64 PPE matrix and CG).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import cupy as cp
+
+from ..backend import Backend, StaticSetup, register_backend
+from ..kernels import kernel_code
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_SOURCES = ("neighbours_ker.cu", "operators_ker.cu", "ppe_ker.cu", "cg_ker.cu")
+_HEADER = "mps_common.cuh"
+_MODULES: dict = {}
+BLOCK = 256
+LANES = 8          # threads per CSR row in the CG's SpMV
+
+
+def module_source() -> str:
+    """The header once, then every *_ker.cu (their #include lines dropped): one NVRTC translation unit."""
+    with open(os.path.join(_HERE, _HEADER)) as f:
+        parts = [f.read()]
+    for name in _SOURCES:
+        with open(os.path.join(_HERE, name)) as f:
+            parts.append(f"// ---- {name}\n" + f.read().replace(f'#include "{_HEADER}"', ""))
+    return "\n".join(parts).replace("#pragma once", "")
+
+
+def compile_options(dim: int, kernel_id: int, real: str, cgreal: str) -> tuple:
+    return ("-std=c++17", f"-DDIM={dim}", f"-DKERNEL_ID={kernel_id}", f"-DREAL={real}", f"-DCGREAL={cgreal}",
+            f"-DLANES={LANES}", "--fmad=false")
+
+
+def get_module(dim: int, kernel_id: int, real: str, cgreal: str):
+    """Compiled RawModule for one configuration (compiled once per process, cached)."""
+    key = (dim, kernel_id, real, cgreal, cp.cuda.runtime.getDevice())
+    mod = _MODULES.get(key)
+    if mod is None:
+        mod = cp.RawModule(code=module_source(), options=compile_options(dim, kernel_id, real, cgreal))
+        mod.compile()
+        _MODULES[key] = mod
+    return mod
+
+
+def _grid(n: int, per: int = 1) -> tuple:
+    return (max(1, (n * per + BLOCK - 1) // BLOCK),)
+
+
+def _check(name: str, a, dtype, shape) -> None:
+    if not isinstance(a, cp.ndarray):
+        raise TypeError(f"{name}: expected a cupy array, got {type(a).__name__}")
+    if a.dtype != np.dtype(dtype):
+        raise TypeError(f"{name}: expected dtype {np.dtype(dtype)}, got {a.dtype}")
+    if tuple(a.shape) != tuple(shape):
+        raise ValueError(f"{name}: expected shape {tuple(shape)}, got {tuple(a.shape)}")
+    if not a.flags.c_contiguous:
+        raise ValueError(f"{name}: expected a C-contiguous array")
+
+
+@dataclass
+class Lists:
+    """Candidate lists (CSR, int32) built at one set of reference positions."""
+
+    ff_off: cp.ndarray
+    ff_idx: cp.ndarray
+    fb_off: cp.ndarray
+    fb_idx: cp.ndarray
+    wf_off: cp.ndarray
+    wf_idx: cp.ndarray
+    ppe_capacity: int      # upper bound of the PPE matrix's entries
+
+
+@dataclass
+class Neighbours:
+    """Opaque: the fluid positions (a private copy) and the candidate lists valid for them."""
+
+    positions: cp.ndarray
+    lists: Lists
+    cache: dict = field(default_factory=dict)
+
+
+@dataclass
+class PPEMatrix:
+    """CSR of the PPE matrix; ``indices``/``data`` may be longer than ``indptr[-1]`` (capacity)."""
+
+    indptr: cp.ndarray
+    indices: cp.ndarray
+    data: cp.ndarray
+    n: int
+
+    @property
+    def shape(self):
+        return (self.n, self.n)
+
+    def nnz(self) -> int:
+        return int(self.indptr[-1])
+
+    def to_cupyx(self):
+        import cupyx.scipy.sparse as csp
+        k = self.nnz()
+        m = csp.csr_matrix((self.data[:k], self.indices[:k], self.indptr), shape=self.shape)
+        m.has_sorted_indices = False
+        m.sort_indices()
+        return m
+
+    def to_scipy(self):
+        import scipy.sparse as sp
+        k = self.nnz()
+        return sp.csr_matrix((cp.asnumpy(self.data[:k]), cp.asnumpy(self.indices[:k]), cp.asnumpy(self.indptr)),
+                             shape=self.shape)
+
+
+class Kernels:
+    """One launcher per RawKernel: checks shapes and dtypes, converts scalars, launches."""
+
+    def __init__(self, mod, dim: int, real, cgreal):
+        self.f = {n: mod.get_function(n) for n in (
+            "cell_index", "max_displacement2", "candidates", "density_rows", "viscous", "divergence_rows",
+            "pressure_gradient", "collision", "ppe_count", "ppe_fill", "cg_init", "cg_spmv", "cg_update")}
+        self.dim, self.real, self.cgreal = dim, np.dtype(real), np.dtype(cgreal)
+        self.R = self.real.type
+        self._dummy = cp.zeros(1, cp.int32)
+
+    def _lists(self, L: Lists, nf: int, nw: int):
+        _check("ff_off", L.ff_off, np.int32, (nf + 1,))
+        _check("fb_off", L.fb_off, np.int32, (nf + 1,))
+        _check("wf_off", L.wf_off, np.int32, (nw + 1,))
+
+    def cell_index(self, pos, grid, out):
+        n = pos.shape[0]
+        _check("pos", pos, self.real, (n, self.dim))
+        _check("cell", out, np.int32, (n,))
+        o, inv_h, (nx, ny, nz) = grid
+        self.f["cell_index"](_grid(n), (BLOCK,), (pos, np.int32(n), self.R(o[0]), self.R(o[1]), self.R(o[2]),
+                                                  self.R(inv_h), np.int32(nx), np.int32(ny), np.int32(nz), out))
+
+    def max_displacement2(self, pos, ref, out):
+        n = pos.shape[0]
+        _check("pos", pos, self.real, (n, self.dim))
+        _check("ref", ref, self.real, (n, self.dim))
+        _check("out", out, np.uint64, (1,))
+        self.f["max_displacement2"](_grid(n), (BLOCK,), (pos, ref, np.int32(n), out))
+
+    def candidates(self, q, src, order, start, self_exclude, rcut2, grid, counts, offsets=None, idx=None):
+        nq, ns = q.shape[0], src.shape[0]
+        _check("q", q, self.real, (nq, self.dim))
+        _check("src", src, self.real, (ns, self.dim))
+        _check("order", order, np.int32, (ns,))
+        _check("counts", counts, np.int32, (nq,))
+        o, inv_h, (nx, ny, nz) = grid
+        _check("start", start, np.int32, (nx * ny * nz + 1,))
+        fill = idx is not None
+        if fill:
+            _check("offsets", offsets, np.int32, (nq + 1,))
+        self.f["candidates"](_grid(nq), (BLOCK,), (
+            q, np.int32(nq), src, order, start, np.int32(1 if self_exclude else 0), self.R(rcut2),
+            self.R(o[0]), self.R(o[1]), self.R(o[2]), self.R(inv_h), np.int32(nx), np.int32(ny), np.int32(nz),
+            counts, offsets if fill else self._dummy, idx if fill else self._dummy, np.int32(1 if fill else 0)))
+
+    def density_rows(self, pos, bpos, L, nf, nw, rmax2, re_n, re_l, f_coef, wall_static, n_out, fnorm_out,
+                     contact_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        _check("bpos", bpos, self.real, (bpos.shape[0], self.dim))
+        self._lists(L, nf, nw)
+        _check("wall_static", wall_static, self.real, (nw,))
+        _check("n_out", n_out, self.real, (nf + nw,))
+        _check("fnorm_out", fnorm_out, self.real, (nf,))
+        _check("contact_out", contact_out, np.uint8, (nw,))
+        self.f["density_rows"](_grid(nf + nw), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
+            self.R(rmax2), self.R(re_n), self.R(re_l), self.R(f_coef), wall_static, n_out, fnorm_out, contact_out))
+
+    def viscous(self, pos, vel, bpos, L, nf, nw, rmax2, re_l, coef, acc_out, wall_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        _check("vel", vel, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("acc_out", acc_out, self.real, (nf, self.dim))
+        _check("wall_out", wall_out, np.float64, (self.dim,))
+        self.f["viscous"](_grid(nf), (BLOCK,), (
+            pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_l),
+            self.R(coef), acc_out, wall_out))
+
+    def divergence_rows(self, pos, vel, bpos, L, nf, nw, rmax2, re_g, coef, out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        _check("vel", vel, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("out", out, self.real, (nf + nw,))
+        self.f["divergence_rows"](_grid(nf + nw), (BLOCK,), (
+            pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
+            self.R(rmax2), self.R(re_g), self.R(coef), out))
+
+    def pressure_gradient(self, pos, p_fw, p_dummy, bpos, L, nf, nw, rmax2, re_g, coef, model, grad_out, wall_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        _check("p_fw", p_fw, self.real, (nf + nw,))
+        _check("p_dummy", p_dummy, self.real, (bpos.shape[0] - nw,))
+        self._lists(L, nf, nw)
+        _check("grad_out", grad_out, self.real, (nf, self.dim))
+        _check("wall_out", wall_out, np.float64, (self.dim,))
+        self.f["pressure_gradient"](_grid(nf), (BLOCK,), (
+            pos, p_fw, p_dummy, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), np.int32(nw),
+            self.R(rmax2), self.R(re_g), self.R(coef), np.int32(model), grad_out, wall_out))
+
+    def collision(self, pos, vel, bpos, L, nf, nw, rmax2, dist, restitution, dv_out, wall_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        _check("vel", vel, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("dv_out", dv_out, self.real, (nf, self.dim))
+        _check("wall_out", wall_out, np.float64, (self.dim,))
+        self.f["collision"](_grid(nf), (BLOCK,), (
+            pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(dist),
+            self.R(restitution), dv_out, wall_out))
+
+    def _ppe_args(self, pos, bpos, L, ww, keep, nf, nw, rmax2, re_l, c):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("keep", keep, np.uint8, (nf + nw,))
+        ww_off, ww_idx, ww_w = ww
+        _check("ww_off", ww_off, np.int32, (nw + 1,))
+        _check("ww_w", ww_w, self.real, ww_idx.shape)
+        return (pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, ww_off, ww_idx, ww_w, keep,
+                np.int32(nf), np.int32(nw), self.R(rmax2), self.R(re_l), self.R(c))
+
+    def ppe_count(self, pos, bpos, L, ww, keep, nf, nw, rmax2, re_l, c, row_len):
+        args = self._ppe_args(pos, bpos, L, ww, keep, nf, nw, rmax2, re_l, c)
+        _check("row_len", row_len, np.int32, (nf + nw,))
+        self.f["ppe_count"](_grid(nf + nw), (BLOCK,), args + (row_len,))
+
+    def ppe_fill(self, pos, bpos, L, ww, keep, nf, nw, rmax2, re_l, c, row_ptr, col, val, diag):
+        args = self._ppe_args(pos, bpos, L, ww, keep, nf, nw, rmax2, re_l, c)
+        _check("row_ptr", row_ptr, np.int32, (nf + nw + 1,))
+        _check("col", col, np.int32, (col.shape[0],))
+        _check("val", val, self.cgreal, col.shape)
+        _check("diag", diag, self.cgreal, (nf + nw,))
+        self.f["ppe_fill"](_grid(nf + nw), (BLOCK,), args + (row_ptr, col, val, diag))
+
+    def _csr(self, a: PPEMatrix):
+        _check("indptr", a.indptr, np.int32, (a.n + 1,))
+        _check("indices", a.indices, np.int32, a.indices.shape)
+        _check("data", a.data, self.cgreal, a.indices.shape)
+
+    def cg_init(self, a, b, x0, inv, x, r, z, S):
+        self._csr(a)
+        for nm, v in (("b", b), ("x0", x0), ("inv", inv), ("x", x), ("r", r), ("z", z)):
+            _check(nm, v, self.cgreal, (a.n,))
+        _check("S", S, np.float64, S.shape)
+        self.f["cg_init"](_grid(a.n, LANES), (BLOCK,), (a.indptr, a.indices, a.data, b, x0, inv, np.int32(a.n),
+                                                          x, r, z, S))
+
+    def cg_spmv(self, a, z, p_old, p_new, ap, S, k, tol):
+        self.f["cg_spmv"](_grid(a.n, LANES), (BLOCK,), (a.indptr, a.indices, a.data, z, p_old, p_new, ap, S,
+                                                          np.int32(k), np.int32(a.n), np.float64(tol)))
+
+    def cg_update(self, n, x, r, z, inv, p, ap, S, k, tol):
+        self.f["cg_update"](_grid(n), (BLOCK,), (x, r, z, inv, p, ap, S, np.int32(k), np.int32(n),
+                                                   np.float64(tol)))
+
+
+@register_backend("cupy")
+class CupyBackend(Backend):
+    xp = cp
+    check_every = 20
+
+    def __init__(self, device: int | None = None, cg: str | None = None, cg_check: int = 8):
+        self.device_id = 0 if device is None else int(device)
+        cp.cuda.Device(self.device_id).use()
+        props = cp.cuda.runtime.getDeviceProperties(self.device_id)
+        name = props["name"]
+        name = name.decode() if isinstance(name, bytes) else str(name)
+        self.device_name = f"{name} #{self.device_id}"
+        self.cg_path = (cg or os.environ.get("SWEEPMPS_CG", "fast")).lower()
+        if self.cg_path not in ("fast", "cupyx"):
+            raise ValueError(f"CG path {self.cg_path!r}: expected 'fast' or 'cupyx' (SWEEPMPS_CG)")
+        self.cg_check = int(cg_check)
+        self.n_builds = 0
+        self.poison = False          # tests: fill outputs with NaN / -1 before each launch
+        self._last_iters = 8
+
+    # ------------------------------------------------------------------ copies
+    def asarray(self, a, dtype=None):
+        return cp.asarray(a, dtype=dtype if dtype is not None else getattr(self, "dtype", None))
+
+    def to_host(self, a):
+        return cp.asnumpy(a) if isinstance(a, cp.ndarray) else np.asarray(a)
+
+    def synchronize(self) -> None:
+        cp.cuda.get_current_stream().synchronize()
+
+    def _out(self, shape, dtype):
+        dtype = np.dtype(dtype)
+        if not self.poison:
+            return cp.empty(shape, dtype)
+        fill = np.nan if dtype.kind == "f" else (255 if dtype == np.uint8 else -1)
+        return cp.full(shape, fill, dtype)
+
+    # ------------------------------------------------------------------- setup
+    def setup(self, s: StaticSetup) -> None:
+        from ..backend_numpy import NumpyBackend
+
+        self.s = s
+        self.dtype = np.dtype("float64" if s.dtype == "float64" else "float32")
+        self.cg_dtype = np.dtype("float32" if s.dtype == "float32" else "float64")
+        self.nf, self.nw, self.nd = s.n_fluid, s.n_wall, s.n_dummy
+        self.dim = d = s.dimension
+        real = "double" if self.dtype == np.float64 else "float"
+        cgreal = "double" if self.cg_dtype == np.float64 else "float"
+        self.k = Kernels(get_module(d, kernel_code(s.kernel), real, cgreal), d, self.dtype, self.cg_dtype)
+        self.r_max = max(s.radii.values())
+        self.r_cut = self.r_max + s.skin
+        self.rmax2 = self.r_max * self.r_max
+        self.bpos = cp.ascontiguousarray(cp.asarray(s.positions[self.nf:], dtype=self.dtype))
+        # static wall part: the same host computation as NumpyBackend (wall-wall pairs never evaluated per step)
+        ref = NumpyBackend()
+        ref.setup(s)
+        self.wall_static_density = cp.asarray(ref.wall_static_density, dtype=self.dtype)
+        nw = self.nw
+        rows = np.concatenate([ref.ww_i, ref.ww_j])
+        cols = np.concatenate([ref.ww_j, ref.ww_i])
+        ws = np.concatenate([ref.ww_w, ref.ww_w])
+        o = np.argsort(rows, kind="stable")
+        self.ww = (cp.asarray(np.searchsorted(rows[o], np.arange(nw + 1)).astype(np.int32)),
+                   cp.asarray(cols[o].astype(np.int32)), cp.asarray(ws[o], dtype=self.dtype))
+        self.ww_nnz = int(rows.size)
+        # cell grid covering every particle (and a margin), cells of size r_cut
+        h = self.r_cut if self.r_cut > 0 else 1.0
+        lo = s.positions.min(axis=0) - 2 * h
+        hi = s.positions.max(axis=0) + 2 * h
+        dims = [int(math.ceil((hi[k] - lo[k]) / h)) + 1 for k in range(d)]
+        origin = [float(lo[k]) for k in range(d)] + [0.0] * (3 - d)
+        dims = dims + [1] * (3 - d)
+        self.grid = (origin, 1.0 / h, tuple(dims))
+        self.n_cells = dims[0] * dims[1] * dims[2]
+        self.b_order, self.b_start = self._sort_by_cell(self.bpos)
+        self._ref = None
+        self._lists = None
+
+    def _sort_by_cell(self, pts):
+        cell = cp.empty(pts.shape[0], cp.int32)
+        self.k.cell_index(pts, self.grid, cell)
+        order = cp.argsort(cell).astype(cp.int32)
+        start = cp.searchsorted(cell[order], cp.arange(self.n_cells + 1, dtype=cp.int32)).astype(cp.int32)
+        return order, start
+
+    # -------------------------------------------------------------- neighbours
+    def _rebuild(self, pos):
+        pos = cp.ascontiguousarray(pos, dtype=self.dtype)
+        nf, nw = self.nf, self.nw
+        f_order, f_start = self._sort_by_cell(pos)
+        rc2 = self.r_cut * self.r_cut
+        walls = self.bpos[:nw]
+        specs = (("ff", pos, pos, f_order, f_start, True), ("fb", pos, self.bpos, self.b_order, self.b_start, False),
+                 ("wf", walls, pos, f_order, f_start, False))
+        counts, offs = {}, {}
+        for name, q, src, order, start, excl in specs:
+            c = cp.empty(q.shape[0], cp.int32)
+            self.k.candidates(q, src, order, start, excl, rc2, self.grid, c)
+            counts[name] = c
+            offs[name] = cp.concatenate([cp.zeros(1, cp.int32), cp.cumsum(c, dtype=cp.int32)])
+        totals = cp.stack([offs[n][-1] for n in ("ff", "fb", "wf")]).get()
+        idx = {}
+        for (name, q, src, order, start, excl), tot in zip(specs, totals):
+            idx[name] = cp.empty(max(int(tot), 1), cp.int32)
+            self.k.candidates(q, src, order, start, excl, rc2, self.grid, counts[name], offs[name], idx[name])
+        cap = int(totals[0]) + int(totals[1]) + int(totals[2]) + self.ww_nnz + nf + nw
+        self._lists = Lists(offs["ff"], idx["ff"], offs["fb"], idx["fb"], offs["wf"], idx["wf"], cap)
+        self._ref = pos.copy()
+        self.n_builds += 1
+
+    def reference_positions(self):
+        """Positions at which the current candidate lists were built (saved in checkpoints)."""
+        return self._ref
+
+    def restore_neighbours(self, ref) -> None:
+        self._rebuild(cp.asarray(ref, dtype=self.dtype))
+
+    def _max_displacement2(self, pos) -> float:
+        out = cp.zeros(1, cp.uint64)
+        self.k.max_displacement2(pos, self._ref, out)
+        return float(out.view(cp.float64).get()[0])
+
+    def neighbours(self, pos) -> Neighbours:
+        pos = cp.ascontiguousarray(pos, dtype=self.dtype)
+        if (self._lists is None or self._ref.shape != pos.shape
+                or self._max_displacement2(pos) > (0.5 * self.s.skin) ** 2):
+            self._rebuild(pos)
+        # a private copy: the simulation updates pos_star in place after the collision model
+        return Neighbours(pos.copy(), self._lists)
+
+    # --------------------------------------------------------------- operators
+    def _density(self, nb: Neighbours):
+        c = nb.cache
+        if "n" not in c:
+            s, nf, nw = self.s, self.nf, self.nw
+            n = self._out(nf + nw, self.dtype)
+            fnorm = self._out(nf, self.dtype)
+            contact = self._out(nw, np.uint8)
+            self.k.density_rows(nb.positions, self.bpos, nb.lists, nf, nw, self.rmax2, s.radii["number_density"],
+                                s.radii["laplacian"], self.dim / s.n0["number_density"], self.wall_static_density,
+                                n, fnorm, contact)
+            c["n"], c["fnorm"], c["contact"] = n, fnorm, contact.view(cp.bool_)
+        return c
+
+    def number_density(self, nb: Neighbours):
+        return self._density(nb)["n"]
+
+    def f_vector_norm(self, nb: Neighbours):
+        return self._density(nb)["fnorm"]
+
+    def fluid_wall_contact(self, nb: Neighbours):
+        return self._density(nb)["contact"]
+
+    def _vec(self, v, shape):
+        v = cp.ascontiguousarray(cp.asarray(v, dtype=self.dtype))
+        if tuple(v.shape) != tuple(shape):
+            raise ValueError(f"expected shape {tuple(shape)}, got {tuple(v.shape)}")
+        return v
+
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
+        s, nf, d = self.s, self.nf, self.dim
+        vel = self._vec(vel, (nf, d))
+        coef = nu * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        acc = self._out((nf, d), self.dtype)
+        wall = cp.zeros(d, cp.float64)
+        self.k.viscous(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["laplacian"], coef,
+                       acc, wall)
+        return acc, wall.astype(self.dtype, copy=False)
+
+    def divergence(self, nb: Neighbours, vel):
+        s, nf, nw, d = self.s, self.nf, self.nw, self.dim
+        vel = self._vec(vel, (nf, d))
+        out = self._out(nf + nw, self.dtype)
+        self.k.divergence_rows(nb.positions, vel, self.bpos, nb.lists, nf, nw, self.rmax2, s.radii["gradient"],
+                               d / s.n0["gradient"], out)
+        return out
+
+    def ppe_matrix(self, nb: Neighbours, keep):
+        s, nf, nw = self.s, self.nf, self.nw
+        n = nf + nw
+        c = 2.0 * self.dim / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        keep = cp.ascontiguousarray(cp.asarray(keep, dtype=cp.bool_)).view(cp.uint8)
+        args = (nb.positions, self.bpos, nb.lists, self.ww, keep, nf, nw, self.rmax2, s.radii["laplacian"], c)
+        row_len = self._out(n, np.int32)
+        self.k.ppe_count(*args, row_len)
+        row_ptr = cp.concatenate([cp.zeros(1, cp.int32), cp.cumsum(row_len, dtype=cp.int32)])
+        cap = nb.lists.ppe_capacity
+        col = self._out(cap, np.int32)
+        val = self._out(cap, self.cg_dtype)
+        diag = self._out(n, self.cg_dtype)
+        self.k.ppe_fill(*args, row_ptr, col, val, diag)
+        return PPEMatrix(row_ptr, col, val, n), diag
+
+    def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
+        """Jacobi-preconditioned CG; returns (x, iterations, relative residual) as NumpyBackend.pcg."""
+        if isinstance(a, PPEMatrix) and self.cg_path == "fast":
+            x, k, res = self._pcg_fast(a, b, x0, diag, tol, maxiter)
+        else:
+            x, k, res = self._pcg_cupyx(a, b, x0, diag, tol, maxiter)
+        return x.astype(self.dtype, copy=False), int(k), float(res)
+
+    def _pcg_fast(self, a: PPEMatrix, b, x0, diag, tol, maxiter):
+        n, cg = a.n, self.cg_dtype
+        b = cp.ascontiguousarray(cp.asarray(b, dtype=cg))
+        x0 = cp.ascontiguousarray(cp.asarray(x0, dtype=cg))
+        inv = 1.0 / cp.asarray(diag, dtype=cg)
+        S = cp.zeros(1 + 3 * (maxiter + 2), cp.float64)
+        x, r, z, ap = (cp.empty(n, cg) for _ in range(4))
+        p = (cp.empty(n, cg), cp.empty(n, cg))
+        K = self.k
+        K.cg_init(a, b, x0, inv, x, r, z, S)
+        k = 0
+        chunk = max(1, min(self._last_iters, maxiter))
+        found = None
+        while k < maxiter:
+            m = min(chunk, maxiter - k)
+            for kk in range(k, k + m):
+                K.cg_spmv(a, z, p[(kk + 1) % 2], p[kk % 2], ap, S, kk, tol)
+                K.cg_update(n, x, r, z, inv, p[kk % 2], ap, S, kk, tol)
+            k += m
+            sh = S[:3 * k + 3].get()
+            if sh[0] == 0.0:
+                return cp.zeros(n, cg), 0, 0.0
+            res = np.sqrt(sh[2::3][:k + 1]) / math.sqrt(sh[0])
+            hit = np.nonzero(res <= tol)[0]
+            if hit.size:
+                found = int(hit[0])
+                break
+            chunk = self.cg_check
+        if found is None:
+            found = maxiter
+        self._last_iters = max(1, found)
+        return x, found, float(res[found])
+
+    def _pcg_cupyx(self, a, b, x0, diag, tol, maxiter):
+        from cupyx.scipy.sparse.linalg import LinearOperator, cg
+
+        A = a.to_cupyx() if isinstance(a, PPEMatrix) else a
+        dt = self.cg_dtype
+        b = cp.asarray(b, dtype=dt)
+        x0 = cp.asarray(x0, dtype=dt)
+        n = b.shape[0]
+        bnorm = float(cp.linalg.norm(b))
+        if bnorm == 0.0:
+            return cp.zeros_like(b), 0, 0.0
+        r0 = float(cp.linalg.norm(b - A @ x0)) / bnorm
+        if r0 <= tol:
+            return x0.copy(), 0, r0
+        inv = 1.0 / cp.asarray(diag, dtype=dt)
+        M = LinearOperator((n, n), matvec=lambda v: inv * v, dtype=dt)
+        count = [0]
+
+        def cb(_xk):
+            count[0] += 1
+
+        params = inspect.signature(cg).parameters
+        tol_kw = {"rtol": tol} if "rtol" in params else {"tol": tol}
+        x, _info = cg(A, b, x0=x0, maxiter=maxiter, M=M, callback=cb, **tol_kw)
+        res = float(cp.linalg.norm(b - A @ x)) / bnorm
+        return x, count[0], res
+
+    GRADIENT_MODELS = {"symmetric": 0, "min_pressure": 1}
+
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric"):
+        """<grad P> of fluid particles and its boundary part summed (models: solver.gradients)."""
+        if model not in self.GRADIENT_MODELS:
+            raise ValueError(f"pressure gradient model {model!r}: known {', '.join(self.GRADIENT_MODELS)}")
+        s, nf, nw, d = self.s, self.nf, self.nw, self.dim
+        p_fw = self._vec(p_fw, (nf + nw,))
+        p_dummy = self._vec(p_dummy, (self.nd,))
+        grad = self._out((nf, d), self.dtype)
+        wall = cp.zeros(d, cp.float64)
+        self.k.pressure_gradient(nb.positions, p_fw, p_dummy, self.bpos, nb.lists, nf, nw, self.rmax2,
+                                 s.radii["gradient"], d / s.n0["gradient"], self.GRADIENT_MODELS[model], grad, wall)
+        return grad, wall.astype(self.dtype, copy=False)
+
+    def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
+        nf, d = self.nf, self.dim
+        vel = self._vec(vel, (nf, d))
+        dv = self._out((nf, d), self.dtype)
+        wall = cp.zeros(d, cp.float64)
+        self.k.collision(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, distance, restitution,
+                         dv, wall)
+        return dv, wall.astype(self.dtype, copy=False)

@@ -1,0 +1,219 @@
+"""The CuPy backend against the NumPy reference (needs a CUDA GPU and CuPy; skipped without them).
+
+Fresh random inputs each run: jittered-lattice fluid, wall and dummy sets in 2D and 3D, outputs
+poisoned with NaN before every launch (``backend.poison``) and checked fully written.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from solver.backend import StaticSetup
+from solver.backend_numpy import NumpyBackend, jacobi_pcg
+from solver.operators import lattice_constants
+
+cp = pytest.importorskip("cupy")
+try:
+    _ok = bool(cp.cuda.is_available())
+except Exception:  # a broken CUDA install
+    _ok = False
+if not _ok:
+    pytest.skip("CuPy sees no CUDA device", allow_module_level=True)
+
+from solver.cuda.backend_cupy import CupyBackend, PPEMatrix  # noqa: E402
+
+pytestmark = pytest.mark.gpu
+L0 = 0.01
+RTOL = 1e-10
+
+
+def rel_err(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    assert a.shape == b.shape, (a.shape, b.shape)
+    scale = max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-300)
+    return float(np.max(np.abs(a - b))) / scale if a.size else 0.0
+
+
+def written(a):
+    a = cp.asnumpy(a)
+    assert np.all(np.isfinite(a)), "output not fully written (NaN poison left)"
+    return a
+
+
+def random_scene(dim, rng, kernel="tian_wan", dtype="float64", n_side=None, radii_l0=(2.1, 2.1, 2.6)):
+    """Box lattice: 2 outer dummy layers, 1 wall layer, fluid inside up to a random level (a free surface)."""
+    n = n_side or (15 if dim == 3 else 34)
+    ax = np.arange(n)
+    g = np.stack([a.ravel() for a in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
+    depth = np.minimum(g, n - 1 - g).min(axis=1)       # 0, 1: dummy; 2: wall; >= 3: inside
+    level = rng.uniform(0.55, 0.8) * n
+    fluid = g[(depth >= 3) & (g[:, -1] < level)].astype(float)
+    fluid = fluid[rng.random(len(fluid)) > 0.03]           # a few holes
+    fluid += rng.uniform(-0.2, 0.2, fluid.shape)
+    wall = g[depth == 2].astype(float)
+    dummy = g[depth < 2].astype(float)
+    pos = np.concatenate([fluid, wall, dummy]) * L0
+    nf, nw, nd = len(fluid), len(wall), len(dummy)
+    names = ("number_density", "gradient", "laplacian")
+    radii = {k: r * L0 for k, r in zip(names, radii_l0)}
+    n0, lam = {}, {}
+    for k in names:
+        n0[k], lam[k], _ = lattice_constants(kernel, radii[k], L0, dim)
+    w, d = pos[nf:nf + nw], pos[nf + nw:]
+    _, near = cKDTree(w).query(d)
+    s = StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype, near.astype(np.int64),
+                    d - w[near])
+    return s
+
+
+def backends(s):
+    ref = NumpyBackend()
+    ref.setup(s)
+    gpu = CupyBackend()
+    gpu.setup(s)
+    gpu.poison = True
+    return ref, gpu
+
+
+def compare_operators(ref, gpu, s, pos, rng):
+    nf, nw, nd, d = s.n_fluid, s.n_wall, s.n_dummy, s.dimension
+    nb_r = ref.neighbours(pos)
+    nb_g = gpu.neighbours(cp.asarray(pos))
+    vel = rng.normal(0, 0.1, (nf, d))
+    vel_g = cp.asarray(vel)
+    assert rel_err(written(gpu.number_density(nb_g)), ref.number_density(nb_r)) <= RTOL
+    assert rel_err(written(gpu.f_vector_norm(nb_g)), ref.f_vector_norm(nb_r)) <= RTOL
+    c_g = cp.asnumpy(gpu.fluid_wall_contact(nb_g))
+    assert c_g.dtype == bool and np.array_equal(c_g, ref.fluid_wall_contact(nb_r))
+    a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3)
+    a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3)
+    assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL
+    assert rel_err(written(gpu.divergence(nb_g, vel_g)), ref.divergence(nb_r, vel)) <= RTOL
+    p_fw = rng.uniform(0, 1000, nf + nw)
+    p_d = rng.uniform(0, 1000, nd)
+    for model in ("symmetric", "min_pressure"):
+        g_g, gw_g = gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), model)
+        g_r, gw_r = ref.pressure_gradient(nb_r, p_fw, p_d, model)
+        assert rel_err(written(g_g), g_r) <= RTOL and rel_err(written(gw_g), gw_r) <= RTOL, model
+    for dist in (0.5 * L0, 0.9 * L0):
+        dv_g, iw_g = gpu.collision(nb_g, vel_g, dist, 0.2)
+        dv_r, iw_r = ref.collision(nb_r, vel, dist, 0.2)
+        assert rel_err(written(dv_g), dv_r) <= RTOL
+        assert float(np.max(np.abs(written(iw_g) - iw_r))) <= RTOL * max(1.0, float(np.max(np.abs(dv_r))))
+    return nb_r, nb_g
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("kernel", ["tian_wan", "koshizuka"])
+def test_operators_match_numpy(dim, kernel):
+    rng = np.random.default_rng()
+    s = random_scene(dim, rng, kernel)
+    ref, gpu = backends(s)
+    pos = s.positions[:s.n_fluid].copy()
+    compare_operators(ref, gpu, s, pos, rng)
+    builds = gpu.n_builds
+    # inside the skin: the candidate lists are kept
+    pos2 = pos + rng.uniform(-0.1, 0.1, pos.shape) * L0
+    compare_operators(ref, gpu, s, pos2, rng)
+    assert gpu.n_builds == builds
+    # past half the skin: rebuilt
+    pos3 = pos2 + rng.uniform(-0.35, 0.35, pos.shape) * L0
+    compare_operators(ref, gpu, s, pos3, rng)
+    assert gpu.n_builds == builds + 1
+    # restore at saved reference positions
+    gpu.restore_neighbours(gpu.reference_positions())
+    compare_operators(ref, gpu, s, pos3, rng)
+
+
+def ppe_pair(dim, rng):
+    s = random_scene(dim, rng)
+    ref, gpu = backends(s)
+    pos = s.positions[:s.n_fluid]
+    nb_r, nb_g = ref.neighbours(pos), gpu.neighbours(cp.asarray(pos))
+    keep = rng.random(s.n_fluid + s.n_wall) < 0.85
+    a_r, d_r = ref.ppe_matrix(nb_r, keep)
+    a_g, d_g = gpu.ppe_matrix(nb_g, cp.asarray(keep))
+    return s, ref, gpu, keep, a_r, d_r, a_g, d_g
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_ppe_matrix_matches_numpy(dim):
+    rng = np.random.default_rng()
+    s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
+    assert isinstance(a_g, PPEMatrix)
+    assert rel_err(written(d_g), d_r) <= RTOL
+    m = a_g.to_scipy()
+    assert np.all(np.isfinite(m.data)) and m.indices.min() >= 0 and m.indices.max() < m.shape[0]
+    diff = abs(m - a_r).max()
+    assert diff <= RTOL * abs(a_r).max()
+    assert abs(m - m.T).max() <= 1e-14 * abs(a_r).max()
+    for _ in range(3):
+        v = rng.normal(size=m.shape[0])
+        assert rel_err(m @ v, a_r @ v) <= RTOL
+    c = a_g.to_cupyx()
+    v = rng.normal(size=m.shape[0])
+    assert rel_err(cp.asnumpy(c @ cp.asarray(v)), a_r @ v) <= RTOL
+
+
+@pytest.mark.parametrize("path", ["fast", "cupyx"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_pcg_paths_match_scipy(path, dim, monkeypatch):
+    import scipy.sparse.linalg as spla
+
+    rng = np.random.default_rng()
+    s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
+    monkeypatch.setenv("SWEEPMPS_CG", path)
+    g2 = CupyBackend()
+    assert g2.cg_path == path
+    g2.setup(s)
+    b = rng.normal(size=a_r.shape[0]) * keep
+    x0 = rng.normal(size=a_r.shape[0]) * keep
+    exact = spla.spsolve(a_r.tocsc(), b)
+    tol = 1e-10
+    x, it, res = g2.pcg(a_g, cp.asarray(b), cp.asarray(x0), d_g, tol, 5000)
+    assert isinstance(it, int) and isinstance(res, float)
+    assert res <= (tol if path == "fast" else 10 * tol) and it > 0
+    assert rel_err(written(x), exact) <= 1e-6
+    x_r, it_r, res_r = jacobi_pcg(np, lambda v: a_r @ v, b, x0, d_r, tol, 5000)
+    assert abs(it - it_r) <= (1 if path == "fast" else 2)
+    # the residual is checked only every few iterations: small maxiter and cold chunks are honoured
+    x, it, res = g2.pcg(a_g, cp.asarray(b), cp.asarray(x0), d_g, tol, 7)
+    assert it == 7 and res > tol
+    # zero right-hand side
+    x, it, res = g2.pcg(a_g, cp.zeros(a_r.shape[0]), cp.asarray(x0), d_g, tol, 100)
+    assert it == 0 and res == 0.0 and float(cp.abs(x).max()) == 0.0
+
+
+def test_constructor_cg_option():
+    assert CupyBackend(cg="cupyx").cg_path == "cupyx"
+    with pytest.raises(ValueError):
+        CupyBackend(cg="nope")
+    b = CupyBackend()
+    assert b.name == "cupy" and "#0" in b.device_name and b.check_every >= 1
+
+
+def _series(dim, spacing, backend, steps=200, precision="float64"):
+    from solver.config import config_from_dict
+    from solver.simulation import Simulation
+
+    dt = 5e-4
+    cfg = config_from_dict({"numerics": {"dimension": dim, "spacing": spacing, "dt": dt, "t_end": steps * dt,
+                                         "precision": precision},
+                            "excitation": {"amplitude": 0.03, "frequency": 1.2},
+                            "output": {"interval": 10 * dt}})
+    sim = Simulation(cfg, backend)
+    return sim.run().arrays()
+
+
+@pytest.mark.parametrize("dim,spacing", [(2, 0.02), (3, 0.03)])
+def test_whole_case_matches_numpy(dim, spacing):
+    from solver.backend import make_backend
+
+    a = _series(dim, spacing, NumpyBackend())
+    b = _series(dim, spacing, make_backend("cupy"))
+    assert len(a["time"]) == len(b["time"])
+    for key in ("force", "force_momentum"):
+        assert rel_err(b[key], a[key]) <= 1e-6, key
+    assert np.allclose(b["cg_iterations"], a["cg_iterations"], rtol=0.05, atol=2)
