@@ -1,0 +1,212 @@
+"""Numerical stability of the MPS solver: long runs at resonance and other hard cases (2D cylinder).
+
+Cases (full mode / --quick):
+
+* resonance      : f = 1.2 Hz, A = 0.015 m, >= 100 periods (quick: 8)
+* amplitude x2/x3: A = 0.030 / 0.045 m at 1.2 Hz
+* fill 0.2 / 0.8 : at each fill's own linear f1 (analysis.linear)
+* dt ladder      : dt = 1e-3, 2e-3, 4e-3 s at 1.2 Hz (up to and past the stability limit)
+* coarse / fine  : l0 = 0.03 / 0.01 m (quick: 0.03 / 0.0125)
+* wall_clearance_0: the solver's default hard wall (0 l0), which stops early in 2D
+
+For each: ran to the end?; deepest wall penetration (max over the samples of the
+max signed distance phi of the fluid particles, via an on_sample callback on the
+Simulation: ``sim.scene.signed_distance(sim.pos)``; negative = all inside; the initial
+lattice is reported apart as initial_max_phi_l0; with wall_clearance c the hard wall
+should keep it at or below -c l0 after each step); particles
+lost (phi > 0 at the last sample); pressure noise (std of the bottom wall probe's
+pressure about its moving average over 0.1 of a period, in Pa and relative to rho g
+depth); energy drift (mechanical energy KE + rho g sum(z) - E_rest per length, the
+mean over the last quarter against the mean over the second quarter of the run,
+relative to the latter: a trend indicator for the long runs, meaningless for short
+runs that are still growing to resonance); peak force (skipping min(3, periods - 2)
+periods); on failure the time and cause of solver.InstabilityError.
+
+  PYTHONPATH=. python benchmarks/stress.py --quick     # ~2 min on 2 cores
+  PYTHONPATH=. python benchmarks/stress.py             # full: ~2-4 h on 2 cores (100 periods = 83 s simulated
+                                                       # per case, 1.5-5 s wall per simulated s)
+
+Writes benchmarks/results/stress-<host>.json and docs/stress-<host>.png (the JSON says which mode).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+for p in (str(ROOT), str(ROOT / "benchmarks")):
+    if p not in sys.path:
+        sys.path.insert(0, p)
+
+from solver import InstabilityError, Simulation, config_from_dict, make_backend  # noqa: E402
+
+from accuracy import base_table, host_tag  # noqa: E402
+from analysis.linear import natural_frequencies  # noqa: E402
+from analysis.peaks import peak_force  # noqa: E402
+
+
+def moving_average(x, n):
+    n = max(1, int(n))
+    if x.size < n:
+        return np.full_like(x, np.nanmean(x))
+    k = np.ones(n) / n
+    return np.convolve(x, k, mode="same")
+
+
+def run_stress(name, table, backend_name):
+    cfg = config_from_dict(table)
+    sim = Simulation(cfg, make_backend(backend_name, quiet=True))
+    xp = sim.xp
+    track = {"phi_max": [], "energy": []}
+    g, m = sim.g, sim.mass
+    d = sim.dim
+
+    def on_sample(series):
+        phi = sim.scene.signed_distance(sim.pos, xp)
+        track["phi_max"].append(float(phi.max()))
+        z = sim.pos[:, d - 1]
+        track["energy"].append(0.5 * m * float(xp.sum(sim.vel * sim.vel)) + m * g * float(xp.sum(z)))
+
+    phi0 = float(sim.scene.signed_distance(sim.pos, xp).max())   # the initial lattice (not counted)
+    t0 = time.perf_counter()
+    err = None
+    try:
+        series = sim.run(on_sample=on_sample)
+    except InstabilityError as exc:
+        series, err = exc.series, exc
+    wall = time.perf_counter() - t0
+    a = series.arrays() if series is not None else {}
+    t = a.get("time", np.zeros(1))
+    e = cfg.excitation
+    period = 1.0 / e.frequency
+    phi = np.asarray(track["phi_max"])
+    lost = int((np.asarray(sim.scene.signed_distance(sim.pos, xp)) > 0).sum())
+    noise = noise_rel = float("nan")
+    if "probe_pressure" in a and len(t) > 10:
+        p = a["probe_pressure"][:, 0]
+        dt_s = float(np.median(np.diff(t)))
+        win = max(3, int(round(0.1 * period / dt_s)))
+        resid = (p - moving_average(p, win))[win:-win]
+        if resid.size:
+            noise = float(np.std(resid))
+            noise_rel = noise / (sim.rho * g * sim.scene.fill_depth)
+    en = np.asarray(track["energy"])
+    en = en - en[0] if en.size else en    # relative to the first sample after t = 0
+    drift = float("nan")
+    if en.size >= 8:
+        q = en.size // 4
+        mid, late = en[q:2 * q].mean(), en[-q:].mean()
+        ref = max(abs(mid), 1e-12)
+        drift = float((late - mid) / ref)
+    skip = int(min(3, max(1, cfg.numerics.t_end * e.frequency - 2)))
+    pk = peak_force(t, a["force"][:, 1], e.frequency, skip_periods=skip) if "force" in a and len(t) > 4 \
+        else float("nan")
+    row = {"case": name, "spacing": cfg.numerics.spacing, "dt": cfg.numerics.dt, "fill": cfg.tank.fill,
+           "frequency": e.frequency, "amplitude": e.amplitude, "wall_clearance": cfg.numerics.wall_clearance,
+           "t_end": cfg.numerics.t_end, "periods": cfg.numerics.t_end / period, "n_fluid": int(sim.nf),
+           "completed": err is None, "simulated": float(t[-1]) if len(t) else 0.0,
+           "failure_time": err.time if err else None, "failure_cause": err.cause if err else None,
+           "max_penetration_m": float(phi.max()) if phi.size else float("nan"),
+           "max_penetration_l0": float(phi.max() / cfg.numerics.spacing) if phi.size else float("nan"),
+           "initial_max_phi_l0": phi0 / cfg.numerics.spacing, "peak_skip_periods": skip,
+           "particles_lost": lost, "pressure_noise_pa": noise, "pressure_noise_rel": noise_rel,
+           "energy_drift": drift, "peak_force_n": pk, "wall_s": wall}
+    print(f"{name:<18} l0={row['spacing']:<6g} dt={row['dt']:<6g} fill={row['fill']:<4g} f={row['frequency']:<6.4g} "
+          f"A={row['amplitude']:<6g} {'ok  ' if row['completed'] else 'FAIL'} t={row['simulated']:7.2f} s  "
+          f"pen={row['max_penetration_l0']:+.3f} l0  lost={lost}  noise={noise:8.1f} Pa ({100 * noise_rel:.1f} %)  "
+          f"E drift={drift:+.3f}  peak={pk:7.1f} N  wall={wall:6.1f} s"
+          + ("" if err is None else f"\n{'':<18} -> {err.cause} at t = {err.time:.3f} s"), flush=True)
+    return row, t, a
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (about 2 min on 2 cores)")
+    ap.add_argument("--backend", default="numpy")
+    ap.add_argument("--wall-clearance", type=float, default=0.5)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    ap.add_argument("--docs", default=str(ROOT / "docs"))
+    args = ap.parse_args(argv)
+    q = args.quick
+    wc = args.wall_clearance
+    base_l0, base_dt = (0.02, 1e-3) if q else (0.01, 5e-4)
+    periods_long = 8 if q else 100
+    periods = 4 if q else 30
+    f_res = 1.2
+    cases = []
+
+    def add(name, sp=base_l0, dt=base_dt, n_periods=periods, f=f_res, amp=0.015, fill=0.5, clearance=wc):
+        tab = base_table(sp, dt, n_periods / f, clearance, excitation={"amplitude": amp, "frequency": f},
+                         tank={"fill": fill})
+        tab["output"]["interval"] = max(0.01, dt)
+        cases.append((name, tab))
+
+    add("resonance", n_periods=periods_long)
+    add("amplitude_x2", amp=0.030)
+    add("amplitude_x3", amp=0.045)
+    for fill in (0.2, 0.8):
+        f1 = float(natural_frequencies({"tank": {"fill": fill}}, 1)[0])
+        add(f"fill_{fill}", fill=fill, f=round(f1, 4))
+    for dt in ((2e-3, 4e-3) if q else (1e-3, 2e-3, 4e-3)):
+        add(f"dt_{dt:g}", dt=dt)
+    add("coarse", sp=0.03)
+    add("fine", sp=0.0125 if q else 0.0075, dt=5e-4 if q else 2.5e-4, n_periods=2 if q else periods)
+    add("wall_clearance_0", clearance=0.0)
+    be = make_backend(args.backend, quiet=True)
+    tag = host_tag(be)
+    rows, traces = [], {}
+    for name, tab in cases:
+        row, t, a = run_stress(name, tab, args.backend)
+        rows.append(row)
+        if name in ("resonance", "amplitude_x3", "wall_clearance_0") and "force" in a:
+            traces[name] = (t, a["force"][:, 1])
+    result = {"benchmark": "stress", "mode": "quick" if q else "full", "host": tag, "machine": platform.platform(),
+              "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": wc, "cases": rows}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"stress-{tag}.json"
+    path.write_text(json.dumps(result, indent=1, default=float))
+    print(f"wrote {path}")
+    n_fail = sum(not r["completed"] for r in rows)
+    print(f"{len(rows) - n_fail} of {len(rows)} cases ran to the end")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(2, 1, figsize=(7, 6))
+        for name, (t, f) in traces.items():
+            axes[0].plot(t, f, lw=0.7, label=name)
+        axes[0].set_xlabel("time [s]")
+        axes[0].set_ylabel("F_y [N]")
+        axes[0].legend(fontsize=7)
+        axes[0].grid(alpha=0.3)
+        names = [r["case"] for r in rows]
+        pen = [r["max_penetration_l0"] for r in rows]
+        cols = ["C2" if r["completed"] else "C3" for r in rows]
+        axes[1].bar(range(len(rows)), pen, color=cols)
+        axes[1].set_xticks(range(len(rows)), names, rotation=45, ha="right", fontsize=7)
+        axes[1].set_ylabel("max phi of fluid [l0]\n(green ran to end, red stopped)")
+        axes[1].axhline(0, color="k", lw=0.6)
+        axes[1].grid(alpha=0.3)
+        fig.suptitle(f"stress ({'quick' if q else 'full'}), {args.backend} on {tag}", fontsize=9)
+        fig.tight_layout()
+        Path(args.docs).mkdir(parents=True, exist_ok=True)
+        png = Path(args.docs) / f"stress-{tag}.png"
+        fig.savefig(png, dpi=110)
+        print(f"wrote {png}")
+    except Exception as exc:   # noqa: BLE001
+        print(f"no figure: {exc}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
