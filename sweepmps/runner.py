@@ -48,6 +48,11 @@ def estimate_costs(job: Job) -> dict:
     cache, out = {}, {}
     for c in job.cases:
         cfg = c.config
+        dim = cfg.numerics.dimension
+        for pt in cfg.output.probes:
+            if not isinstance(pt, tuple) or len(pt) != dim:
+                raise UserError(f"{job.path}: output.probes: expected points of {dim} coordinates "
+                                f"([[y, z], ...] in 2D, [[x, y, z], ...] in 3D), got {list(cfg.output.probes)!r}")
         d = cfg.to_dict()
         key = json.dumps([d["tank"], d["numerics"], d["excitation"]["initial_tilt"]], sort_keys=True)
         if key not in cache:
@@ -168,6 +173,10 @@ class Reporter:
     def progress(self, case, t, t_end):
         if not self.tty:
             return
+        now = time.perf_counter()
+        if now - getattr(self, "_last_bar", 0.0) < 0.2 and t < t_end:
+            return
+        self._last_bar = now
         frac = min(max(t / t_end, 0.0), 1.0) if t_end > 0 else 1.0
         width = 30
         fill = int(frac * width)

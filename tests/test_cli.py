@@ -55,6 +55,11 @@ def test_same_job_twice_gives_identical_values(run_cli, tmp_path, tiny_baseline)
     r = run_cli("run", TINY, "--out", out, "--backend", "numpy")
     assert r.returncode == 0 and "3 case(s) already done" in r.stderr
     assert {p.name: p.stat().st_mtime_ns for p in (out / "cases").iterdir()} == mtimes
+    # --force reruns every case
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--force")
+    assert r.returncode == 0 and "already done" not in r.stderr
+    new = {p.name: p.stat().st_mtime_ns for p in (out / "cases").iterdir()}
+    assert all(new[k] != mtimes[k] for k in mtimes)
 
 
 def test_dry_run_writes_nothing(run_cli, tmp_path):
@@ -86,6 +91,7 @@ def _tiny_with(tmp_path, old, new):
     (lambda d: TINY, ("--set", "numerics.dt"), "KEY=VALUE"),
     (lambda d: TINY, ("--set", "numerics.dt=-1e-3"), "numerics.dt"),
     (lambda d: TINY, ("--set", "output.interval=1e-4"), "output.interval"),
+    (lambda d: TINY, ("--set", "output.probes=[[0.1, 0.2, 0.3]]"), "output.probes"),
 ])
 def test_bad_input_one_line_exit_2_nothing_written(run_cli, tmp_path, make, extra, needle):
     out = tmp_path / "out"
@@ -170,3 +176,38 @@ def test_analyze_dispatch_reports_missing_module_or_runs(run_cli, tmp_path):
     assert r.returncode in (0, 2)
     if r.returncode == 2:
         assert "Traceback" not in r.stderr
+
+
+def test_netcdf3_fallback_engine(run_cli, tmp_path):
+    """Without h5netcdf/netCDF4 the files are netCDF3 (scipy); reading works the same."""
+    out = tmp_path / "nc3"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--set", "numerics.t_end=0.05",
+                env={"SWEEPMPS_NETCDF_ENGINE": "scipy"})
+    assert r.returncode == 0, r.stderr
+    assert (out / "sweep.nc").read_bytes()[:3] == b"CDF"
+    ds = open_netcdf(out / "sweep.nc")
+    assert ds.attrs["netcdf_engine"] == "scipy"
+    assert list(ds["status"].values) == ["ok"] * 3 and ds["force"].shape == (3, 6, 3)
+    assert str(ds["case_id"].values[1]).startswith("frequency=1.2_")
+
+
+def test_fallback_peak_force_matches_analysis():
+    from sweepmps.peaks import fallback_peak_force, peak_force
+
+    t = np.arange(0, 5.0, 0.005)
+    f = 1.2
+    fy = 10 * np.sin(2 * np.pi * f * t) + 0.5 * np.random.default_rng(0).standard_normal(t.size)
+    a, b = fallback_peak_force(t, fy, f), peak_force(t, fy, f)
+    assert abs(a - 10) < 0.5 and abs(a - b) < 1e-6 * 10
+    assert np.isnan(fallback_peak_force(t[:400], fy[:400], f))
+
+
+def test_cupy_backend_without_gpu_is_a_usage_error(run_cli, tmp_path):
+    from solver.backend import gpu_available
+
+    if gpu_available()[0]:
+        pytest.skip("a GPU is usable here")
+    out = tmp_path / "gpu"
+    r = run_cli("run", TINY, "--out", out, "--backend", "cupy")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "cupy" in r.stderr
+    assert "Traceback" not in r.stderr and not out.exists()
