@@ -25,6 +25,11 @@ from . import operators as ops
 from .backend import Backend, StaticSetup, register_backend
 from .kernels import KERNELS
 
+try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x (2x faster for small systems)
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # pragma: no cover
+    _csr_matvec = None
+
 
 @dataclass
 class PairGeometry:
@@ -102,8 +107,11 @@ class NumpyBackend(Backend):
         tree_f = cKDTree(pos)
         ff = tree_f.query_pairs(self.r_cut, output_type="ndarray")
         fb = tree_f.sparse_distance_matrix(self.tree_b, self.r_cut, output_type="ndarray")
-        self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64),
-                            fb["i"].astype(np.int64), fb["j"].astype(np.int64))
+        bi, bj = fb["i"].astype(np.int64), fb["j"].astype(np.int64)
+        order = np.argsort(bj >= self.nw, kind="stable")      # wall neighbours first, then dummies
+        bi, bj = bi[order], bj[order]
+        self.n_fw = int(np.count_nonzero(bj < self.nw))
+        self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64), bi, bj)
         self._ref_positions = pos.copy()
         self._ppe_pattern = None
         self.n_builds += 1
@@ -117,20 +125,20 @@ class NumpyBackend(Backend):
         self._rebuild(np.asarray(ref))
 
     def neighbours(self, pos) -> Neighbours:
-        """Pair lists at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up."""
+        """Pair geometry at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up.
+
+        The candidate lists (pairs closer than r_max + skin at the last build) are
+        not compacted: pairs beyond an operator's radius simply get W = 0, which
+        keeps the PPE matrix's sparsity pattern fixed between rebuilds.
+        """
         if (self._candidates is None or self._ref_positions.shape != pos.shape
                 or np.max(np.sum((pos - self._ref_positions) ** 2, axis=1)) > (0.5 * self.s.skin) ** 2):
             self._rebuild(pos)
         ci, cj, bi, bj = self._candidates
-        rc2 = self.r_max * self.r_max
         rij = pos[cj] - pos[ci]
-        r2 = np.einsum("pd,pd->p", rij, rij)
-        m = r2 < rc2
-        ff = PairGeometry(ci[m], cj[m], rij[m], np.sqrt(r2[m]))
+        ff = PairGeometry(ci, cj, rij, np.sqrt(np.einsum("pd,pd->p", rij, rij)))
         rib = self.boundary_positions[bj] - pos[bi]
-        r2b = np.einsum("pd,pd->p", rib, rib)
-        mb = r2b < rc2
-        fb = PairGeometry(bi[mb], bj[mb], rib[mb], np.sqrt(r2b[mb]))
+        fb = PairGeometry(bi, bj, rib, np.sqrt(np.einsum("pd,pd->p", rib, rib)))
         return Neighbours(ff, fb, pos)
 
     def _w(self, g: PairGeometry, op: str):
@@ -142,13 +150,12 @@ class NumpyBackend(Backend):
     # --------------------------------------------------------------- operators
     def number_density(self, nb: Neighbours):
         """n* of fluid and wall particles, shape (Nf + Nw,): fluid pairs, fluid-boundary pairs, static wall part."""
-        nf, nw = self.nf, self.nw
+        nf, nw, k = self.nf, self.nw, self.n_fw
         w = self._w(nb.ff, "number_density")
-        n_f = ops.particle_number_density(np, nb.ff.i, nb.ff.j, w, nf)
         wb = self._w(nb.fb, "number_density")
-        n_f += ops.scatter_add(np, nb.fb.i, wb, nf)
-        wall = nb.fb.j < nw
-        n_w = self.wall_static_density + ops.scatter_add(np, nb.fb.j[wall], wb[wall], nw)
+        n_f = (np.bincount(nb.ff.i, w, minlength=nf) + np.bincount(nb.ff.j, w, minlength=nf)
+               + np.bincount(nb.fb.i, wb, minlength=nf))
+        n_w = self.wall_static_density + np.bincount(nb.fb.j[:k], wb[:k], minlength=nw)
         return np.concatenate([n_f, n_w])
 
     def f_vector_norm(self, nb: Neighbours):
@@ -162,33 +169,52 @@ class NumpyBackend(Backend):
         return np.sqrt(np.einsum("pd,pd->p", f, f))
 
     def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
-        """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and the viscous force density on the walls."""
+        """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and minus its wall part summed.
+
+        The second value times the particle mass is the viscous force of the liquid on the tank.
+        """
         nf, d = self.nf, self.dim
         n0, lam = self.s.n0["laplacian"], self.s.lambda0["laplacian"]
         w = self._w(nb.ff, "laplacian")
         a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, vel[nb.ff.i], vel[nb.ff.j], n0, lam, d, nf, nf)
         wb = self._w(nb.fb, "laplacian")
-        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, vel[nb.fb.i], np.zeros_like(vel[nb.fb.i]), n0, lam, d, nf)
+        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, vel[nb.fb.i], np.zeros((len(wb), d)), n0, lam, d, nf)
         return nu * (a_i + a_j + a_b), -nu * a_b.sum(axis=0)
 
     def divergence(self, nb: Neighbours, vel):
-        """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0)."""
-        nf, nw, d, n0 = self.nf, self.nw, self.dim, self.s.n0["gradient"]
+        """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0).
+
+        Dummy particles carry no PPE unknown and take no part in the divergence.
+        """
+        nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], self.n_fw
         w = self._w(nb.ff, "gradient")
         t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, vel[nb.ff.j] - vel[nb.ff.i], n0, d)
-        div_f = ops.scatter_add(np, nb.ff.i, t, nf) + ops.scatter_add(np, nb.ff.j, t, nf)
-        wall = nb.fb.j < nw
-        wb = self._w(nb.fb, "gradient")
-        tb = ops.velocity_divergence(np, nb.fb.i, nb.fb.j, nb.fb.rij, nb.fb.r, wb, -vel[nb.fb.i], n0, d)
-        tb = tb * wall  # dummy particles carry no PPE unknown; their velocity is the wall's
-        div_f += ops.scatter_add(np, nb.fb.i, tb, nf)
-        div_w = ops.scatter_add(np, nb.fb.j[wall], tb[wall], nw)
+        div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
+        fi, fj = nb.fb.i[:k], nb.fb.j[:k]
+        wb = self._w(nb.fb, "gradient")[:k]
+        tb = ops.velocity_divergence(np, fi, fj, nb.fb.rij[:k], nb.fb.r[:k], wb, -vel[fi], n0, d)
+        div_f += np.bincount(fi, tb, minlength=nf)
+        div_w = np.bincount(fj, tb, minlength=nw)
         return np.concatenate([div_f, div_w])
 
     def fluid_wall_contact(self, nb: Neighbours):
         """Whether each wall particle has a fluid particle within the Laplacian radius, shape (Nw,)."""
-        wall = (nb.fb.j < self.nw) & (self._w(nb.fb, "laplacian") > 0)
-        return np.bincount(nb.fb.j[wall], minlength=self.nw) > 0
+        k = self.n_fw
+        return np.bincount(nb.fb.j[:k], self._w(nb.fb, "laplacian")[:k], minlength=self.nw) > 0
+
+    def _pattern(self, nb: Neighbours):
+        """The PPE matrix's CSR pattern over the candidate pairs, fixed until the next rebuild."""
+        if self._ppe_pattern is None:
+            nf, nw, k = self.nf, self.nw, self.n_fw
+            size = nf + nw
+            i = np.concatenate([nb.ff.i, nb.fb.i[:k], self.ww_i + nf])
+            j = np.concatenate([nb.ff.j, nb.fb.j[:k] + nf, self.ww_j + nf])
+            rows = np.concatenate([i, j, np.arange(size)])
+            cols = np.concatenate([j, i, np.arange(size)])
+            order = np.lexsort((cols, rows))
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=size))])
+            self._ppe_pattern = (i, j, order, cols[order].astype(np.int32), indptr.astype(np.int32))
+        return self._ppe_pattern
 
     def ppe_matrix(self, nb: Neighbours, keep):
         """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
@@ -196,45 +222,60 @@ class NumpyBackend(Backend):
         Rows of particles not in ``keep`` (free surface, dry walls) become
         identity rows with zero off-diagonals, so A stays symmetric positive
         definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
-        (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij.
+        (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij,
+        c = 2D / (n0 lambda0).
         """
-        nf, nw = self.nf, self.nw
+        nf, nw, k = self.nf, self.nw, self.n_fw
         size = nf + nw
         c = 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
-        w_ff = self._w(nb.ff, "laplacian")
-        wall = nb.fb.j < nw
-        fw_i, fw_j, w_fw = nb.fb.i[wall], nb.fb.j[wall] + nf, self._w(nb.fb, "laplacian")[wall]
-        i = np.concatenate([nb.ff.i, fw_i, self.ww_i + nf])
-        j = np.concatenate([nb.ff.j, fw_j, self.ww_j + nf])
-        w = np.concatenate([w_ff, w_fw, self.ww_w])
+        i, j, order, indices, indptr = self._pattern(nb)
+        w = np.concatenate([self._w(nb.ff, "laplacian"), self._w(nb.fb, "laplacian")[:k], self.ww_w])
         keep = np.asarray(keep, bool)
         diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
         diag = np.where(keep, diag, 1.0)
-        both = keep[i] & keep[j]
-        off = -c * w * both
-        rows = np.concatenate([i, j, np.arange(size)])
-        cols = np.concatenate([j, i, np.arange(size)])
-        data = np.concatenate([off, off, diag])
-        return sp.csr_matrix((data, (rows, cols)), shape=(size, size)), diag
+        off = (-c) * w * (keep[i] & keep[j])
+        data = np.concatenate([off, off, diag])[order]
+        return sp.csr_matrix((data, indices, indptr), shape=(size, size)), diag
 
     def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
         """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual)."""
-        return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
+        n = a.shape[0]
+        indptr, indices, data = a.indptr, a.indices, a.data
+        if _csr_matvec is None:
+            return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
 
-    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy):
-        """<grad P> (eq. 4) of fluid particles [Pa/m] and its reaction summed on the boundary particles.
+        def matvec(v):
+            y = np.zeros(n)
+            _csr_matvec(n, n, indptr, indices, data, v, y)
+            return y
+        return jacobi_pcg(np, matvec, b, x0, diag, tol, maxiter)
+
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric"):
+        """<grad P> of fluid particles [Pa/m] and the part of it due to boundary neighbours, summed.
 
         ``p_fw`` are the pressures of fluid and wall particles, ``p_dummy`` of
-        the dummies (both already clamped if so configured).  The second value,
-        times the particle volume, is the liquid's pressure force on the tank.
+        the dummies (already clamped if so configured).  ``model`` is one of
+        :data:`solver.gradients.GRADIENT_MODELS`: ``symmetric`` is eq. 4,
+        (P_i + P_j); ``min_pressure`` is Koshizuka & Oka's (P_j - P^_i) with
+        P^_i the least pressure of i's neighbourhood.  The second value, times
+        the particle volume, is the liquid's pressure force on the tank (for
+        ``symmetric`` the exact reaction of what the walls do to the liquid).
         """
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
         w = self._w(nb.ff, "gradient")
-        t = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] + p_fw[nb.ff.j], n0, d)
-        g = ops.scatter_add(np, nb.ff.i, t, nf) - ops.scatter_add(np, nb.ff.j, t, nf)
-        p_b = np.concatenate([p_fw[nf:], p_dummy])
         wb = self._w(nb.fb, "gradient")
-        tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
+        p_b = np.concatenate([p_fw[nf:], p_dummy])
+        if model == "symmetric":
+            t = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] + p_fw[nb.ff.j], n0, d)
+            g = ops.scatter_add(np, nb.ff.i, t, nf) - ops.scatter_add(np, nb.ff.j, t, nf)
+            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
+        else:
+            p_min = ops.neighbourhood_min(np, p_fw[:nf], nb.ff.i, nb.ff.j, w > 0, p_fw[nb.ff.j], p_fw[nb.ff.i],
+                                          nb.fb.i, wb > 0, p_b[nb.fb.j])
+            t_i = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.j] - p_min[nb.ff.i], n0, d)
+            t_j = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] - p_min[nb.ff.j], n0, d)
+            g = ops.scatter_add(np, nb.ff.i, t_i, nf) - ops.scatter_add(np, nb.ff.j, t_j, nf)
+            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_b[nb.fb.j] - p_min[nb.fb.i], n0, d)
         g += ops.scatter_add(np, nb.fb.i, tb, nf)
         return g, tb.sum(axis=0)
 

@@ -120,6 +120,8 @@ class NumericsConfig:
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
+    gradient_model: str = _f("symmetric", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
+                             "('symmetric' is eq. 4).")
     boundary_model: str = _f("hydrostatic_dummy", "-",
                              "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")
     stabiliser: str = _f("collision", "-", "Guard against too-close pairs; see solver.stabilisers.STABILISERS.")
@@ -267,10 +269,11 @@ def config_from_dict(data: dict) -> CaseConfig:
 
 def _check_cross(cfg: CaseConfig) -> None:
     """Checks that involve several keys, and the model names against their registries."""
-    from . import boundary, kernels, ppe, stabilisers, surface
+    from . import boundary, gradients, kernels, ppe, stabilisers, surface
 
     n = cfg.numerics
-    for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.ppe_source", ppe.PPE_SOURCES),
+    for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.gradient_model", gradients.GRADIENT_MODELS),
+                          ("numerics.ppe_source", ppe.PPE_SOURCES),
                           ("numerics.surface_detector", surface.SURFACE_DETECTORS),
                           ("numerics.boundary_model", boundary.BOUNDARY_MODELS),
                           ("numerics.stabiliser", stabilisers.STABILISERS)):

@@ -74,11 +74,27 @@ def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
 def pressure_gradient_pair(xp, rij, r, w, p_sum, n0, dim):
     """Eq. (4) pair term: D/n0 (P_i + P_j) / |r_ij|^2 (r_j - r_i) W(r_ij)  [Pa/m].
 
-    The momentum-conserving gradient: particle i receives +term, particle j
-    receives -term (antisymmetric), so the sum over any closed set of pairs is zero
-    and the force that the liquid puts on the wall is the exact reaction.
+    With ``p_sum`` = P_i + P_j this is the momentum-conserving gradient:
+    particle i receives +term, particle j receives -term (antisymmetric), so
+    the sum over any closed set of pairs is zero and the force that the liquid
+    puts on the wall is the exact reaction.  With ``p_sum`` = P_j - P^_i it is
+    the pair term of Koshizuka & Oka's gradient for particle i.
     """
     return rij * ((dim / n0) * p_sum / xp.maximum(r * r, 1e-300) * w)[:, None]
+
+
+def neighbourhood_min(xp, p_self, i, j, in_ff, p_at_j, p_at_i, bi, in_fb, p_at_b):
+    """P^_i = min(P_i, min_j P_j) over the neighbours within the radius  [Pa] (Koshizuka & Oka 1996).
+
+    ``in_ff``/``in_fb`` mask the pairs inside the gradient's radius; ``p_at_j``
+    is P at the j end of each fluid pair, ``p_at_i`` at its i end, ``p_at_b``
+    at the boundary end of each fluid-boundary pair.
+    """
+    out = p_self.copy()
+    xp.minimum.at(out, i[in_ff], p_at_j[in_ff])
+    xp.minimum.at(out, j[in_ff], p_at_i[in_ff])
+    xp.minimum.at(out, bi[in_fb], p_at_b[in_fb])
+    return out
 
 
 def lattice_constants(kernel: str, re: float, l0: float, dim: int):

@@ -2,7 +2,8 @@
 
 The step (Tian & Wan, section 1; docs/method.md):
 
-1. explicit part: u* = u + dt (nu <lap u> + g - a_tank(t)), r* = r + dt u*  (eq. 2, 5);
+1. explicit part: u* = u + dt (nu <lap u> + g - a_tank(t)), r* = r + dt u*  (eq. 2, 5), the
+   viscous term evaluated at the positions predicted without it (one pair geometry per step);
 2. stabiliser on u*, r* (collision model by default);
 3. number density n* and free surface (n* < beta n0, F-vector of eq. 8);
 4. PPE with the mixed source of eq. 7, P = 0 on the free surface, Jacobi-PCG
@@ -163,6 +164,31 @@ class Simulation:
         self.probe_index = self.backend.asarray(self.nf + np.atleast_2d(idx), dtype=np.int64)
         g = np.asarray(out.gauges, float) if len(out.gauges) else default_gauges(self.scene)
         self.gauges = g.ravel()
+        # the rest level of each gauge strip, from the untilted initial lattice
+        from dataclasses import replace
+        cfg = self.cfg
+        flat = build_particles(replace(cfg, excitation=replace(cfg.excitation, initial_tilt=0.0)), self.scene)
+        self.gauge_rest = np.zeros(len(self.gauges))
+        self.gauge_rest = self._strip_elevation(flat.positions[:flat.n_fluid], xp=np)
+
+    def _strip_elevation(self, pos, xp=None):
+        """Free-surface elevation [m] at each gauge: liquid volume in a vertical strip of width 2 l0
+        (and depth 2 l0 about x = 0 in 3D) over the strip's plan area, minus its rest value.
+
+        A volume gauge, not the highest particle: splashes and single particles do not make it jump.
+        """
+        xp = self.xp if xp is None else xp
+        d, l0 = self.dim, self.l0
+        y = pos[:, d - 2]
+        sel = (xp.abs(pos[:, 0]) < l0) if d == 3 else None
+        area = (2 * l0) ** (d - 1)
+        out = []
+        for yg in self.gauges:
+            m = xp.abs(y - yg) < l0
+            if sel is not None:
+                m &= sel
+            out.append(float(xp.count_nonzero(m)) * l0 ** d / area)
+        return np.asarray(out) - self.gauge_rest
 
     def body_acceleration(self, t: float) -> np.ndarray:
         """g - a_tank(t) [m/s^2] in the tank's frame, shape (D,)."""
@@ -188,16 +214,16 @@ class Simulation:
         dt = self.time_step()
         body_h = self.body_acceleration(self.t)
         body = be.asarray(body_h)
-        # 1. explicit part at r^n
-        visc_wall = None
-        if self.nu > 0:
-            nb = be.neighbours(self.pos)
-            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu)
-            u_star = self.vel + dt * (visc + body)
-        else:
-            u_star = self.vel + dt * body
+        # 1. explicit part: gravity and the tank's inertia, then viscosity of u^n evaluated at r*
+        #    (one pair geometry per step; the viscous displacement dt^2 nu lap u is far below rounding of l0)
+        u_star = self.vel + dt * body
         pos_star = self.pos + dt * u_star
         nb = be.neighbours(pos_star)
+        visc_wall = None
+        if self.nu > 0:
+            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu)
+            u_star += dt * visc
+            pos_star += (dt * dt) * visc
         # 2. stabiliser
         dv, _ = self.stabiliser(be, nb, u_star, n, l0)
         if dv is not None:
@@ -221,7 +247,7 @@ class Simulation:
             pc, pdc = xp.maximum(p, 0.0), xp.maximum(p_dummy, 0.0)
         else:
             pc, pdc = p, p_dummy
-        grad, wall_sum = be.pressure_gradient(nb, pc, pdc)
+        grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model)
         u_new = u_star - (dt / self.rho) * grad
         pos_new = pos_star - (dt * dt / self.rho) * grad
         # 6. hard wall
@@ -243,7 +269,7 @@ class Simulation:
     def _hard_wall(self, pos, vel):
         """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity."""
         xp = self.xp
-        clearance = self.cfg.numerics.wall_clearance * self.l0
+        clearance = (self.cfg.numerics.wall_clearance + 1e-6) * self.l0
         phi = self.scene.signed_distance(pos, xp)
         bad = phi > -clearance
         if bool(bad.any()):
@@ -269,7 +295,7 @@ class Simulation:
         if not n.adaptive_dt and courant > n.courant_max:
             raise InstabilityError(self.t, f"Courant number {courant:.3g} over numerics.courant_max = {n.courant_max}",
                                    "reduce numerics.dt or set numerics.adaptive_dt = true")
-        if float(self.scene.signed_distance(self.pos, xp).max()) > 0:
+        if float(self.scene.signed_distance(self.pos, xp).max()) > 1e-3 * self.l0:
             raise InstabilityError(self.t, "a fluid particle left the tank", "reduce numerics.dt")
 
     # -------------------------------------------------------------- diagnostics
@@ -277,16 +303,7 @@ class Simulation:
         """Host values at the current state: probes, gauges, kinetic energy, volume, free-surface count."""
         xp, be, nf, d, l0 = self.xp, self.backend, self.nf, self.dim, self.l0
         probe_p = be.to_host(xp.mean(self.pressure[self.probe_index], axis=1))
-        pos = self.pos
-        y, z = pos[:, d - 2], pos[:, d - 1]
-        sel = xp.abs(pos[:, 0]) < l0 if d == 3 else None
-        elev = []
-        for yg in self.gauges:
-            m = xp.abs(y - yg) < l0
-            if sel is not None:
-                m &= sel
-            elev.append(float(xp.max(xp.where(m, z, -xp.inf))) + 0.5 * l0 - self.scene.z_fill if bool(m.any())
-                        else float("nan"))
+        elev = self._strip_elevation(self.pos)
         ke = 0.5 * self.mass * float(xp.sum(self.vel * self.vel))
         n_star = self.last.get("n_star")
         if n_star is None:
@@ -294,10 +311,10 @@ class Simulation:
             n_surface = 0
         else:
             surf = self.last["surface_fluid"]
-            ratio = xp.where(surf, 1.0, self.n0["number_density"] / n_star[:nf])
+            ratio = xp.where(surf, 1.0, self.n0["number_density"] / xp.maximum(n_star[:nf], 1e-12))
             volume = self.particle_volume * float(xp.sum(ratio))
             n_surface = int(xp.sum(surf))
-        return {"probe_pressure": probe_p, "elevation": np.asarray(elev), "kinetic_energy": ke, "volume": volume,
+        return {"probe_pressure": probe_p, "elevation": elev, "kinetic_energy": ke, "volume": volume,
                 "n_surface": n_surface}
 
     # ---------------------------------------------------------------- state i/o
