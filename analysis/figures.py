@@ -116,6 +116,14 @@ def _read_snapshots(path):
                 pos = np.asarray(g["position"])
                 p = np.asarray(g["pressure"]) if "pressure" in g else np.zeros(len(pos))
                 wall = np.asarray(g["wall_position"]) if "wall_position" in g else None
+                if "type" in g:             # all particles with type codes (0 fluid, 1 wall, 2 dummy)
+                    kind = np.asarray(g["type"])
+                    if kind.shape[0] == pos.shape[0]:
+                        if wall is None:
+                            wall = pos[kind == 1]
+                        fl = kind == 0
+                        pos = pos[fl]
+                        p = p[fl] if p.shape[0] == fl.shape[0] else p[:pos.shape[0]]
                 out.append((t, pos, p, wall))
     except (OSError, KeyError, ValueError):
         return []
@@ -166,7 +174,8 @@ def flow_snapshots(records, snapshot_dir, path):
                 y, z, p = y[m], z[m], p[m]
         if wall is not None and len(wall):
             ax.scatter(wall[:, -2], wall[:, -1], s=1, c="0.6", lw=0)
-        sc = ax.scatter(y, z, s=3, c=p, cmap="viridis", vmin=0, vmax=pmax, lw=0)
+        sc = ax.scatter(y, z, s=float(np.clip(6000.0 / max(len(y), 1), 1.0, 40.0)), c=p, cmap="viridis",
+                        vmin=0, vmax=pmax, lw=0)
         ax.set_aspect("equal")
         ax.set_title(f"{r.label}, t = {t:.2f} s", fontsize=9)
         ax.set_xticks([])

@@ -133,6 +133,10 @@ def case_records(ds, *, skip_periods=3, cutoff_factor=4.0, with_linear=True) -> 
         fy = f.sel(component="y").values if "component" in f.dims and "component" in c.coords else f.values[..., 1]
         fy = np.asarray(fy, float).ravel()
         t = time_all if time_all is not None else np.arange(fy.size, dtype=float)
+        if "sample_time" in c:          # the actual sample times (the time coordinate is the nominal grid)
+            st = np.asarray(c["sample_time"].values, float).ravel()
+            if st.size == fy.size and np.isfinite(st).sum() > 1:
+                t = np.where(np.isfinite(st), st, t if t.size == st.size else np.nan)
         rec = CaseRecord(case_id=str(_scalar(c["case_id"], "")) if "case_id" in c else "", values=values,
                          config=cfg, frequency=float(freq), amplitude=float(amp), time=t, force_y=fy)
         for name in ("status", "backend", "device"):
