@@ -337,6 +337,8 @@ def _root_call(comm, fn):
             res = fn()
         except JobError as exc:
             err = str(exc)
+        except Exception as exc:  # an unexpected error on rank 0 must not leave the other ranks waiting
+            err = f"{type(exc).__name__}: {exc}"
     return comm.bcast((res, err), root=0)
 
 
