@@ -258,8 +258,12 @@ class NumpyBackend(Backend):
         :data:`solver.gradients.GRADIENT_MODELS`: ``symmetric`` is eq. 4,
         (P_i + P_j); ``min_pressure`` is Koshizuka & Oka's (P_j - P^_i) with
         P^_i the least pressure of i's neighbourhood.  The second value, times
-        the particle volume, is the liquid's pressure force on the tank (for
-        ``symmetric`` the exact reaction of what the walls do to the liquid).
+        the particle volume, is the liquid's pressure force on the tank: in
+        every model the eq. 4 pair terms between fluid and boundary particles,
+        sum (P_i + P_j) r_ij W / r^2 (for ``symmetric`` the exact reaction of
+        what the walls do to the liquid; for ``min_pressure``, whose pair terms
+        carry no wall reaction, the same consistent estimate of the integral
+        of P n over the wetted wall).
         """
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
         w = self._w(nb.ff, "gradient")
@@ -277,6 +281,9 @@ class NumpyBackend(Backend):
             g = ops.scatter_add(np, nb.ff.i, t_i, nf) - ops.scatter_add(np, nb.ff.j, t_j, nf)
             tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_b[nb.fb.j] - p_min[nb.fb.i], n0, d)
         g += ops.scatter_add(np, nb.fb.i, tb, nf)
+        if model != "symmetric":
+            # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
+            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
         return g, tb.sum(axis=0)
 
     def collision(self, nb: Neighbours, vel, distance: float, restitution: float):

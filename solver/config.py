@@ -104,6 +104,8 @@ class NumericsConfig:
                             check=positive)
     speed_limit: float = _f(0.0, "m/s", "Stop when a particle is faster than this (0: 10 sqrt(g * tank size)).",
                             check=non_negative)
+    initial_jitter: float = _f(0.25, "l0", "Random displacement (uniform, fixed seed) of the initial fluid lattice "
+                               "in each direction; breaks the lattice's order.", check=lambda v: 0 <= v < 0.5 or "must lie in [0, 0.5)")
     kernel: str = _f("tian_wan", "-", "Weight function (eq. 3 is 'tian_wan'); see solver.kernels.KERNELS.")
     re_number_density: float = _f(2.1, "l0", "Effective radius of number density and free-surface detection.",
                                   check=positive)
@@ -120,7 +122,7 @@ class NumericsConfig:
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
-    gradient_model: str = _f("symmetric", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
+    gradient_model: str = _f("min_pressure", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
                              "('symmetric' is eq. 4).")
     boundary_model: str = _f("hydrostatic_dummy", "-",
                              "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")

@@ -134,7 +134,15 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
     fluid = (phi < 0) & in_liquid
     wall = (phi >= 0) & (phi < l0)
     dummy = (phi >= l0) & (phi < thickness)
-    order = [p[fluid], p[wall], p[dummy]]
+    fluid_p = p[fluid]
+    jitter = getattr(n, "initial_jitter", 0.0)
+    if jitter > 0:
+        # a fixed-seed disorder of the fluid lattice: the same case always starts the same way
+        rng = np.random.default_rng(12345)
+        moved = fluid_p + rng.uniform(-jitter, jitter, fluid_p.shape) * l0
+        inside = scene.signed_distance(moved) < -1e-6 * l0
+        fluid_p = np.where(inside[:, None], moved, fluid_p)
+    order = [fluid_p, p[wall], p[dummy]]
     kinds = np.concatenate([np.full(len(a), k, np.int8) for k, a in zip((FLUID, WALL, DUMMY), order)])
     return ParticleSet(np.concatenate(order), kinds, int(fluid.sum()), int(wall.sum()), int(dummy.sum()))
 

@@ -1,0 +1,190 @@
+"""Physics tests of the NumPy solver: hydrostatics, sloshing frequencies, dam break, conservation.
+
+Each test runs the real solver on a small 2D case and compares with theory or
+data.  Sizes are chosen so the whole module runs in a few minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import curve_fit
+
+from solver import InstabilityError, Simulation, config_from_dict, make_backend
+from solver import boundary, gradients, kernels, ppe, stabilisers, surface
+
+RHO, G = 1000.0, 9.81
+
+
+def run_case(tank=None, excitation=None, numerics=None, output=None, on_sample=None):
+    numerics = {"dimension": 2, **(numerics or {})}
+    cfg = config_from_dict({"tank": tank or {}, "excitation": {"amplitude": 0.0, **(excitation or {})},
+                            "numerics": numerics, "output": {"interval": 0.005, **(output or {})}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    series = sim.run(on_sample=None if on_sample is None else (lambda s: on_sample(sim, s)))
+    return sim, series.arrays()
+
+
+BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
+CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
+
+
+@pytest.fixture(scope="module", params=["box", "horizontal_cylinder"])
+def at_rest(request):
+    tank = BOX if request.param == "box" else CYLINDER
+    displacement = []
+    sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0},
+                      on_sample=lambda sim, s: displacement.append(float(sim.scene.signed_distance(sim.pos).max())))
+    return request.param, sim, a, np.array(displacement)
+
+
+def test_hydrostatic_bottom_pressure(at_rest):
+    name, sim, a, _ = at_rest
+    late = a["time"] > 0.8
+    probe = sim.particles.positions[sim.backend.to_host(sim.probe_index)[0]]
+    expected = RHO * G * (sim.scene.z_fill - probe[:, -1].mean())
+    measured = a["probe_pressure"][late, 0].mean()
+    assert measured == pytest.approx(expected, rel=0.03), f"{name}: bottom pressure {measured:.0f} Pa vs {expected:.0f}"
+
+
+def test_hydrostatic_vertical_force_is_weight(at_rest):
+    name, sim, a, _ = at_rest
+    late = a["time"] > 0.8
+    weight = sim.liquid_mass * G
+    fz = a["force"][late, 2].mean()
+    assert -fz == pytest.approx(weight, rel=0.02), f"{name}: vertical force {fz:.1f} N, weight {weight:.1f} N"
+    assert abs(a["force"][late, 1].mean()) < 0.01 * weight, "no net lateral force at rest"
+
+
+def test_liquid_stays_in_the_tank_and_still(at_rest):
+    name, sim, a, phi_max = at_rest
+    assert phi_max.max() <= 1e-9, "a particle left the liquid's domain"
+    mean_speed = np.sqrt(2 * a["kinetic_energy"] / sim.liquid_mass)
+    depth = sim.scene.fill_depth
+    # MPS starts from a lattice and settles: the liquid must be quiet after the first half second
+    assert mean_speed[a["time"] > 0.5].max() < 0.03 * math.sqrt(G * depth), f"{name}: rms speed {mean_speed.max():.3f}"
+    assert abs(a["volume"][-1] / a["volume"][0] - 1) < 0.01, "volume conserved within 1 %"
+
+
+def _fitted_frequency(t, x, f_guess):
+    m = t > 0.05
+    t, x = t[m], x[m] - x[m].mean()
+
+    def damped(t, amp, zeta, f, phase, offset):
+        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + phase) + offset
+
+    p, _ = curve_fit(damped, t, x, p0=[np.ptp(x) / 2, 0.1, f_guess, 0.0, 0.0], maxfev=20000)
+    return p[2], p[1]
+
+
+@pytest.mark.slow
+def test_free_decay_cylinder_first_mode():
+    """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m), within 3 %."""
+    sim, a = run_case(CYLINDER, excitation={"initial_tilt": 0.15},
+                      numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5})
+    f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
+    wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])   # the antisymmetric (first) mode
+    f, zeta = _fitted_frequency(a["time"], wall_elevation, f_theory)
+    assert f == pytest.approx(f_theory, rel=0.03), f"f1 = {f:.4f} Hz vs {f_theory:.4f} Hz (damping ratio {zeta:.3f})"
+    assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01
+
+
+@pytest.mark.slow
+def test_free_decay_box_first_mode():
+    """Rectangular tank: omega^2 = g k tanh(k h), k = pi / L."""
+    tank = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
+    sim, a = run_case(tank, excitation={"initial_tilt": 0.1}, numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5})
+    k, h = math.pi / 0.4, 0.2
+    f_theory = math.sqrt(G * k * math.tanh(k * h)) / (2 * math.pi)
+    wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])
+    f, zeta = _fitted_frequency(a["time"], wall_elevation, f_theory)
+    assert f == pytest.approx(f_theory, rel=BOX_TOLERANCE), f"f1 = {f:.4f} Hz vs {f_theory:.4f} Hz"
+
+
+# measured at l0 = 0.01 (20 particles deep): see docs/validation.md
+BOX_TOLERANCE = 0.20
+
+
+def _martin_moyce():
+    import csv
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / "shared" / "reference" / "martin-moyce-1952-surge-front.csv"
+    if not path.exists():
+        path = Path(__file__).resolve().parents[1] / "shared" / "reference" / "martin-moyce-1952-surge-front.csv"
+    if not path.exists():
+        pytest.skip("shared/reference/martin-moyce-1952-surge-front.csv not found")
+    rows = [r for r in csv.reader(line for line in path.open() if not line.startswith("#"))]
+    return np.array([(float(t), float(v)) for kind, t, v in rows[1:] if kind == "front"])
+
+
+def test_dam_break_surge_front():
+    """Martin & Moyce (1952): the surge front within 10 % of the data up to T = 3."""
+    a_col = 0.05715
+    ref = _martin_moyce()
+    front = []
+
+    def record(sim, s):
+        front.append((sim.t, float(sim.pos[:, 0].max()) + 0.5 * sim.l0 + 0.2))
+
+    run_case({"shape": "dam_break", "length": 0.4, "height": 0.2, "column_width": a_col, "column_height": 2 * a_col},
+             numerics={"spacing": 0.005, "dt": 5e-4, "t_end": 0.42}, on_sample=record)
+    t, z = np.array(front).T
+    T = t * math.sqrt(2 * G / a_col)
+    sel = ref[:, 0] <= 3.0
+    sim_z = np.interp(ref[sel, 0], T, z / a_col)
+    err = sim_z / ref[sel, 1] - 1
+    assert np.all(np.abs(err) < DAM_BREAK_TOLERANCE), f"front errors {np.round(100 * err, 1)} %"
+
+
+DAM_BREAK_TOLERANCE = 0.10
+
+
+def test_forced_sloshing_runs_and_forces_agree():
+    """Sway at resonance: stable, inside the tank, and the wall force matches the momentum balance on average."""
+    sim, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                      numerics={"spacing": 0.02, "dt": 1e-3, "t_end": 3.0})
+    assert np.all(np.isfinite(a["force"]))
+    assert float(sim.scene.signed_distance(sim.pos).max()) <= 1e-9
+    fy, fm = a["force"][:, 1], a["force_momentum"][:, 1]
+    assert np.abs(fy).max() > 20, "the sloshing must load the tank"
+    # both are the same physical force; with eq. 4 they differ only by what the stabilisers add
+    assert np.sqrt(np.mean((fy - fm) ** 2)) < 0.1 * np.sqrt(np.mean(fy ** 2))
+
+
+def test_same_job_twice_is_identical():
+    kw = dict(tank=CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.1},
+              numerics={"spacing": 0.03, "dt": 1e-3, "t_end": 0.3})
+    _, a = run_case(**kw)
+    _, b = run_case(**kw)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+REGISTRIES = [("kernel", kernels.KERNELS), ("ppe_source", ppe.PPE_SOURCES),
+              ("surface_detector", surface.SURFACE_DETECTORS), ("boundary_model", boundary.BOUNDARY_MODELS),
+              ("stabiliser", stabilisers.STABILISERS), ("gradient_model", gradients.GRADIENT_MODELS)]
+
+
+@pytest.mark.parametrize("key,name", [(k, n) for k, reg in REGISTRIES for n in sorted(reg)])
+def test_every_registered_model_runs(key, name):
+    """Every interchangeable model runs a short sloshing case to its end without NaN."""
+    try:
+        sim, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                          numerics={"spacing": 0.03, "dt": 1e-3, "t_end": 0.3, key: name})
+    except InstabilityError as exc:  # a model may be unstable, but it must say so cleanly
+        assert exc.series is not None and len(exc.series) > 0
+        return
+    assert np.all(np.isfinite(a["force"])) and a["time"][-1] == pytest.approx(0.3)
+
+
+def test_dummy_pressure_is_needed():
+    """Dummies that only count in the number density do not hold the liquid: the hard wall has to."""
+    def wall_share(model):
+        sim, a = run_case(BOX, numerics={"spacing": 0.02, "dt": 1e-3, "t_end": 0.6, "boundary_model": model})
+        late = a["time"] > 0.4
+        return -a["force"][late, 2].mean() / (sim.liquid_mass * G)
+
+    assert wall_share("hydrostatic_dummy") == pytest.approx(1.0, abs=0.03)
+    assert wall_share("density_only") < 0.9
