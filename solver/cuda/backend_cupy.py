@@ -385,7 +385,7 @@ class CupyBackend(Backend):
             self.k.candidates(q, src, order, start, excl, rc2, self.grid, c)
             counts[name] = c
             offs[name] = cp.concatenate([cp.zeros(1, cp.int32), cp.cumsum(c, dtype=cp.int32)])
-        totals = cp.stack([offs[n][-1] for n in ("ff", "fb", "wf")]).get()
+        totals = cp.asnumpy(cp.stack([offs[n][-1] for n in ("ff", "fb", "wf")]))
         idx = {}
         for (name, q, src, order, start, excl), tot in zip(specs, totals):
             idx[name] = cp.empty(max(int(tot), 1), cp.int32)
@@ -405,7 +405,7 @@ class CupyBackend(Backend):
     def _max_displacement2(self, pos) -> float:
         out = cp.zeros(1, cp.uint64)
         self.k.max_displacement2(pos, self._ref, out)
-        return float(out.view(cp.float64).get()[0])
+        return float(cp.asnumpy(out.view(cp.float64))[0])
 
     def neighbours(self, pos) -> Neighbours:
         pos = cp.ascontiguousarray(pos, dtype=self.dtype)
@@ -505,7 +505,7 @@ class CupyBackend(Backend):
                 K.cg_spmv(a, z, p[(kk + 1) % 2], p[kk % 2], ap, S, kk, tol)
                 K.cg_update(n, x, r, z, inv, p[kk % 2], ap, S, kk, tol)
             k += m
-            sh = S[:3 * k + 3].get()
+            sh = cp.asnumpy(S[:3 * k + 3])
             if sh[0] == 0.0:
                 return cp.zeros(n, cg), 0, 0.0
             res = np.sqrt(sh[2::3][:k + 1]) / math.sqrt(sh[0])
