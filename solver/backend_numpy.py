@@ -238,17 +238,51 @@ class NumpyBackend(Backend):
         return sp.csr_matrix((data, indices, indptr), shape=(size, size)), diag
 
     def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
-        """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual)."""
-        n = a.shape[0]
-        indptr, indices, data = a.indptr, a.indices, a.data
+        """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual).
+
+        The same algorithm as :func:`jacobi_pcg`, with SciPy's CSR kernel called
+        directly and every vector update done in place (no temporaries): at
+        ~1 k unknowns the Python overhead per iteration is what costs.
+        """
         if _csr_matvec is None:
             return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
-
-        def matvec(v):
-            y = np.zeros(n)
-            _csr_matvec(n, n, indptr, indices, data, v, y)
-            return y
-        return jacobi_pcg(np, matvec, b, x0, diag, tol, maxiter)
+        n = a.shape[0]
+        indptr, indices, data = a.indptr, a.indices, a.data
+        dot = np.dot
+        bnorm = float(np.sqrt(dot(b, b)))
+        if bnorm == 0.0:
+            return np.zeros_like(b), 0, 0.0
+        inv = 1.0 / diag
+        x = np.array(x0, dtype=np.float64)
+        r = b.astype(np.float64, copy=True)
+        ap = np.zeros(n)
+        _csr_matvec(n, n, indptr, indices, data, x, ap)
+        r -= ap
+        z = inv * r
+        p = z.copy()
+        rz = float(dot(r, z))
+        stop = (tol * bnorm) ** 2
+        rr = float(dot(r, r))
+        k = 0
+        tmp = np.empty(n)
+        while rr > stop and k < maxiter:
+            ap.fill(0.0)
+            _csr_matvec(n, n, indptr, indices, data, p, ap)
+            alpha = rz / float(dot(p, ap))
+            np.multiply(p, alpha, out=tmp)
+            x += tmp
+            np.multiply(ap, alpha, out=tmp)
+            r -= tmp
+            rr = float(dot(r, r))
+            k += 1
+            if rr <= stop:
+                break
+            np.multiply(inv, r, out=z)
+            rz_new = float(dot(r, z))
+            p *= rz_new / rz
+            p += z
+            rz = rz_new
+        return x, k, float(np.sqrt(rr)) / bnorm
 
     def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric"):
         """<grad P> of fluid particles [Pa/m] and the part of it due to boundary neighbours, summed.

@@ -13,6 +13,7 @@ job of :mod:`sweepmps.jobfile`.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -106,6 +107,8 @@ class NumericsConfig:
                             check=non_negative)
     initial_jitter: float = _f(0.25, "l0", "Random displacement (uniform, fixed seed) of the initial fluid lattice "
                                "in each direction; breaks the lattice's order.", check=lambda v: 0 <= v < 0.5 or "must lie in [0, 0.5)")
+    settle_time: float = _f(0.1, "s", "Relaxation before t = 0: steps under gravity alone with the velocities zeroed "
+                            "after each, so the disordered start settles to rest (0: none).", check=non_negative)
     kernel: str = _f("tian_wan", "-", "Weight function (eq. 3 is 'tian_wan'); see solver.kernels.KERNELS.")
     re_number_density: float = _f(2.1, "l0", "Effective radius of number density and free-surface detection.",
                                   check=positive)
@@ -299,5 +302,17 @@ def describe_keys() -> list[tuple[str, str, str, str]]:
     for table, cls in TABLE_CLASSES.items():
         for f in dataclasses.fields(cls):
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
-            rows.append((f"{table}.{f.name}", repr(_plain(default)), f.metadata["unit"], f.metadata["doc"]))
+            rows.append((f"{table}.{f.name}", json.dumps(_plain(default)), f.metadata["unit"], f.metadata["doc"]))
     return rows
+
+
+def keys_markdown() -> str:
+    """The job-file keys as a markdown table (the README's table is made with ``python -m solver.config``)."""
+    lines = ["| key | default | unit | meaning |", "| --- | --- | --- | --- |"]
+    for key, default, unit, doc in describe_keys():
+        lines.append(f"| `{key}` | `{default}` | {unit} | {doc} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(keys_markdown())

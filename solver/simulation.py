@@ -125,6 +125,7 @@ class Simulation:
         self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * 2 * size)
         self._probe_setup(walls)
         self.last = {}
+        self.settled = False
         # reference number density of each wall particle: its value with the tank full of liquid, so that a
         # staircase wall's gaps are not read as compression or free surface (n0 of the lattice for fluid rows)
         self.wall_reference_density = self._wall_reference_density(cfg)
@@ -190,8 +191,26 @@ class Simulation:
             out.append(float(xp.count_nonzero(m)) * l0 ** d / area)
         return np.asarray(out) - self.gauge_rest
 
+    def settle(self) -> None:
+        """Relax the initial particles for numerics.settle_time under gravity alone, zeroing the velocities
+        after every step; the clock then restarts at t = 0 with the liquid at rest."""
+        n = self.cfg.numerics
+        steps = int(round(n.settle_time / n.dt))
+        self.settling = True
+        try:
+            for _ in range(steps):
+                self.step()
+                self.vel[...] = 0.0
+        finally:
+            self.settling = False
+        self.t, self.steps, self.settled = 0.0, 0, True
+
     def body_acceleration(self, t: float) -> np.ndarray:
         """g - a_tank(t) [m/s^2] in the tank's frame, shape (D,)."""
+        if getattr(self, "settling", False):
+            b = np.zeros(self.dim)
+            b[self.dim - 1] = -self.g
+            return b
         e = self.cfg.excitation
         _, _, acc = tank_motion(t, e.amplitude, e.frequency, e.ramp_periods)
         b = np.zeros(self.dim)
@@ -355,6 +374,8 @@ class Simulation:
         series = series if series is not None else Series()
         eps = 1e-9
         interval = out.interval
+        if len(series) == 0 and not self.settled and self.cfg.numerics.settle_time > 0:
+            self.settle()
         if len(series) == 0:
             self._record(series, np.zeros(3), np.zeros(3), 0, 0.0, self.cfg.numerics.dt)
             if on_snapshot is not None and out.snapshot_interval > 0:

@@ -1,0 +1,142 @@
+"""Evidence for the solver's model defaults: each model combination against theory.
+
+For every combination of pressure-gradient model and initial lattice disorder
+this runs, on the NumPy backend:
+
+* the 2D half-full cylinder and a 2D box at rest for 1 s: vertical wall force
+  against the weight, bottom pressure against rho g h, rms speed at the end;
+* free decay of both from a tilted surface: the first natural frequency
+  (damped-sine fit of the liquid's centre of mass) against linear theory,
+  omega1^2 R/g = 1.3557 and omega^2 = g k tanh(k h).
+
+Prints a table and writes benchmarks/results/validation-<host>.json.
+Run: ``python benchmarks/validation.py [--spacing 0.01] [--jobs 2]`` (about
+5 minutes per combination at l0 = 0.01 on one core).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import socket
+import subprocess
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+G = 9.81
+CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
+BOX = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
+F_CYL = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
+F_BOX = math.sqrt(G * math.pi / 0.4 * math.tanh(math.pi / 0.4 * 0.2)) / (2 * math.pi)
+
+COMBOS = [
+    {"gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
+    {"gradient_model": "symmetric", "initial_jitter": 0.25, "settle_time": 0.1},
+    {"gradient_model": "min_pressure", "initial_jitter": 0.0, "settle_time": 0.0},
+    {"gradient_model": "min_pressure", "initial_jitter": 0.25, "settle_time": 0.0},
+    {"gradient_model": "min_pressure", "initial_jitter": 0.25, "settle_time": 0.1},
+]
+
+
+def _sim(tank, numerics, excitation):
+    from solver import Simulation, config_from_dict, make_backend
+    cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
+                            "numerics": {"dimension": 2, **numerics}, "output": {"interval": 0.005}})
+    return Simulation(cfg, make_backend("numpy", quiet=True))
+
+
+def rest(tank, numerics):
+    sim = _sim(tank, {**numerics, "t_end": 1.0}, {})
+    t0 = time.perf_counter()
+    a = sim.run().arrays()
+    late = a["time"] > 0.8
+    probe = sim.particles.positions[sim.probe_index[0]]
+    p_ref = 1000 * G * (sim.scene.z_fill - probe[:, -1].mean())
+    return {"fz_error": float(-a["force"][late, 2].mean() / (sim.liquid_mass * G) - 1),
+            "fz_momentum_error": float(-a["force_momentum"][late, 2].mean() / (sim.liquid_mass * G) - 1),
+            "bottom_pressure_error": float(a["probe_pressure"][late, 0].mean() / p_ref - 1),
+            "rms_speed_end": float(math.sqrt(2 * a["kinetic_energy"][-1] / sim.liquid_mass)),
+            "volume_drift": float(a["volume"][-1] / a["volume"][0] - 1),
+            "wall_s": time.perf_counter() - t0}
+
+
+def decay(tank, numerics, f_theory, tilt=0.1):
+    sim = _sim(tank, {**numerics, "t_end": 2.5}, {"initial_tilt": tilt})
+    ycm = []
+    sim.run(on_sample=lambda s: ycm.append(float(sim.pos[:, 0].mean())))
+    t = (np.arange(len(ycm)) + 1) * 0.005
+    y = np.array(ycm)
+
+    def damped(t, amp, zeta, f, phase, off):
+        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + phase) + off
+
+    p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.1, f_theory, 0.0, 0.0], maxfev=20000)
+    return {"f1": float(p[2]), "f1_error": float(p[2] / f_theory - 1), "damping_ratio": float(p[1])}
+
+
+def one(task):
+    kind, combo, spacing = task
+    numerics = {"spacing": spacing, "dt": 0.05 * spacing, **combo}
+    try:
+        if kind == "rest_cylinder":
+            out = rest(CYL, numerics)
+        elif kind == "rest_box":
+            out = rest({**BOX, "height": 0.3}, numerics)
+        elif kind == "decay_cylinder":
+            out = decay(CYL, numerics, F_CYL, tilt=0.15)
+        else:
+            out = decay(BOX, numerics, F_BOX)
+    except Exception as exc:  # an unstable combination is a result too
+        out = {"error": f"{type(exc).__name__}: {exc}"}
+    return kind, combo, spacing, out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--spacing", type=float, nargs="+", default=[0.01])
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--combos", type=int, nargs="+", help="indices into COMBOS (default: all)")
+    args = ap.parse_args()
+    combos = [COMBOS[i] for i in args.combos] if args.combos else COMBOS
+    tasks = [(k, c, s) for s in args.spacing for c in combos
+             for k in ("decay_cylinder", "decay_box", "rest_cylinder", "rest_box")]
+    rows = {}
+    with ProcessPoolExecutor(args.jobs) as pool:
+        for kind, combo, spacing, out in pool.map(one, tasks):
+            rows.setdefault((combo["gradient_model"], combo["initial_jitter"], combo["settle_time"], spacing),
+                            {})[kind] = out
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    hdr = (f"{'gradient':13s} {'jitter':>6s} {'settle':>6s} {'l0':>6s} | {'f1 cyl':>8s} {'f1 box':>8s} | {'Fz cyl':>7s} {'Fz box':>7s} "
+           f"{'Pb cyl':>7s} {'Pb box':>7s} {'v_rms cyl':>9s}")
+    print(hdr)
+    print("-" * len(hdr))
+    fmt = lambda d, k: f"{100 * d[k]:+7.1f}%" if k in d else "   fail "  # noqa: E731
+    table = []
+    for (grad, jit, settle, s), r in rows.items():
+        dc, db, rc, rb = (r.get(k, {}) for k in ("decay_cylinder", "decay_box", "rest_cylinder", "rest_box"))
+        print(f"{grad:13s} {jit:6.2f} {settle:6.2f} {s:6.3f} | {fmt(dc, 'f1_error')} {fmt(db, 'f1_error')} | {fmt(rc, 'fz_error')} "
+              f"{fmt(rb, 'fz_error')} {fmt(rc, 'bottom_pressure_error')} {fmt(rb, 'bottom_pressure_error')} "
+              f"{rc.get('rms_speed_end', float('nan')):9.4f}")
+        table.append({"gradient_model": grad, "initial_jitter": jit, "settle_time": settle, "spacing": s, **{k: v for k, v in r.items()}})
+    out = {"host": socket.gethostname(), "machine": platform.processor() or platform.machine(), "commit": commit,
+           "date": time.strftime("%Y-%m-%d"), "f1_theory_cylinder": F_CYL, "f1_theory_box": F_BOX, "rows": table}
+    path = Path(__file__).parent / "results" / "validation-cpu.json"
+    if path.exists():  # keep the rows of combinations not run this time
+        old = json.loads(path.read_text()).get("rows", [])
+        keys = {(r["gradient_model"], r["initial_jitter"], r.get("settle_time", 0.0), r["spacing"]) for r in table}
+        table = [r for r in old if (r["gradient_model"], r["initial_jitter"], r.get("settle_time", 0.0),
+                                    r["spacing"]) not in keys] + table
+        out["rows"] = table
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(json.dumps(out, indent=1))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
