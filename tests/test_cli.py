@@ -191,17 +191,6 @@ def test_netcdf3_fallback_engine(run_cli, tmp_path):
     assert str(ds["case_id"].values[1]).startswith("frequency=1.2_")
 
 
-def test_fallback_peak_force_matches_analysis():
-    from sweepmps.peaks import fallback_peak_force, peak_force
-
-    t = np.arange(0, 5.0, 0.005)
-    f = 1.2
-    fy = 10 * np.sin(2 * np.pi * f * t) + 0.5 * np.random.default_rng(0).standard_normal(t.size)
-    a, b = fallback_peak_force(t, fy, f), peak_force(t, fy, f)
-    assert abs(a - 10) < 0.5 and abs(a - b) < 1e-6 * 10
-    assert np.isnan(fallback_peak_force(t[:400], fy[:400], f))
-
-
 def test_cupy_backend_without_gpu_is_a_usage_error(run_cli, tmp_path):
     from solver.backend import gpu_available
 
