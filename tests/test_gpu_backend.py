@@ -217,3 +217,14 @@ def test_whole_case_matches_numpy(dim, spacing):
     for key in ("force", "force_momentum"):
         assert rel_err(b[key], a[key]) <= 1e-6, key
     assert np.allclose(b["cg_iterations"], a["cg_iterations"], rtol=0.05, atol=2)
+
+
+@pytest.mark.parametrize("precision", ["mixed", "float32"])
+def test_reduced_precision_close_to_float64(precision):
+    """float32 particles (and, for float32, a float32 CG): the 2D case stays close to float64 over 200 steps."""
+    from solver.backend import make_backend
+
+    a = _series(2, 0.02, make_backend("cupy"))
+    b = _series(2, 0.02, make_backend("cupy"), precision=precision)
+    assert np.all(np.isfinite(b["force"]))
+    assert rel_err(b["force"], a["force"]) <= 5e-2

@@ -176,7 +176,8 @@ extern "C" __global__ void divergence_rows(const real* __restrict__ pos, const r
 //   model 0 (symmetric, eq. 4):        sum_j coef (P_i + P_j) / r^2 (r_j - r_i) W_g
 //   model 1 (min_pressure, K&O 1996):  sum_j coef (P_j - P^_i) / r^2 (r_j - r_i) W_g,
 //                                      P^_i = min(P_i, P_j over the neighbours with W_g > 0)
-// wall_out (DIM doubles, zeroed) += the fluid-boundary terms summed (the force on the tank)
+// wall_out (DIM doubles, zeroed) += the eq. 4 fluid-boundary terms coef (P_i + P_b) / r^2 (r_b - r_i) W_g
+// summed, in either model (the liquid's pressure force on the tank, NumpyBackend.pressure_gradient)
 __device__ __forceinline__ real boundary_pressure(const real* __restrict__ p_fw, const real* __restrict__ p_dummy,
                                                   const int nf, const int nw, const int b) {
     return b < nw ? p_fw[nf + b] : p_dummy[b - nw];
@@ -209,9 +210,9 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
                 if (r2 < rmax2 && weight(sqrt(r2), re_g) > 0) pmin = fmin(pmin, boundary_pressure(p_fw, p_dummy, nf, nw, b));
             }
         }
-        real g[DIM], gb[DIM];
+        real g[DIM], gb[DIM], ws[DIM];
 #pragma unroll
-        for (int k = 0; k < DIM; ++k) { g[k] = 0; gb[k] = 0; }
+        for (int k = 0; k < DIM; ++k) { g[k] = 0; gb[k] = 0; ws[k] = 0; }
         for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
             const int j = ff_idx[q];
             real d[DIM];
@@ -231,16 +232,19 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
             if (r2 < rmax2) {
                 const real r = sqrt(r2);
                 const real pb = boundary_pressure(p_fw, p_dummy, nf, nw, b);
-                const real ps = model == 1 ? pb - pmin : P + pb;
-                const real s = coef * ps / max_tiny(r * r) * weight(r, re_g);
+                const real s_sym = coef * (P + pb) / max_tiny(r * r) * weight(r, re_g);
+                const real s = model == 1 ? coef * (pb - pmin) / max_tiny(r * r) * weight(r, re_g) : s_sym;
 #pragma unroll
-                for (int k = 0; k < DIM; ++k) gb[k] += d[k] * s;
+                for (int k = 0; k < DIM; ++k) {
+                    gb[k] += d[k] * s;
+                    ws[k] += d[k] * s_sym;
+                }
             }
         }
 #pragma unroll
         for (int k = 0; k < DIM; ++k) {
             grad_out[(long long)i * DIM + k] = g[k] + gb[k];
-            wb[k] = (double)gb[k];
+            wb[k] = (double)ws[k];
         }
     }
 #pragma unroll
