@@ -101,7 +101,7 @@ class NumericsConfig:
     dt: float = _f(5.0e-4, "s", "Time step (fixed), or the largest step when adaptive_dt is on.", check=positive)
     t_end: float = _f(10.0, "s", "Simulated time.", check=positive)
     adaptive_dt: bool = _f(False, "-", "Adapt dt to the Courant limit (never above dt).")
-    courant_max: float = _f(0.2, "-", "Courant limit u_max dt / l0: adaptive dt keeps under it, fixed dt stops above it.",
+    courant_max: float = _f(0.5, "-", "Courant limit u_max dt / l0: adaptive dt keeps under it, fixed dt stops above it.",
                             check=positive)
     speed_limit: float = _f(0.0, "m/s", "Stop when a particle is faster than this (0: 10 sqrt(g * tank size)).",
                             check=non_negative)
