@@ -13,14 +13,9 @@ wall holds the liquid:
 
 from __future__ import annotations
 
-BOUNDARY_MODELS: dict[str, callable] = {}
+from .registry import registry
 
-
-def register_boundary(name):
-    def deco(fn):
-        BOUNDARY_MODELS[name] = fn
-        return fn
-    return deco
+BOUNDARY_MODELS, register_boundary = registry()
 
 
 @register_boundary("density_only")

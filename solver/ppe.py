@@ -7,14 +7,9 @@ returns b = -(right-hand side of eq. 7) for the fluid and wall unknowns.
 
 from __future__ import annotations
 
-PPE_SOURCES: dict[str, callable] = {}
+from .registry import registry
 
-
-def register_source(name):
-    def deco(fn):
-        PPE_SOURCES[name] = fn
-        return fn
-    return deco
+PPE_SOURCES, register_source = registry()
 
 
 @register_source("mixed")

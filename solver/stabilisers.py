@@ -9,14 +9,9 @@ al. (2011).
 
 from __future__ import annotations
 
-STABILISERS: dict[str, callable] = {}
+from .registry import registry
 
-
-def register_stabiliser(name):
-    def deco(fn):
-        STABILISERS[name] = fn
-        return fn
-    return deco
+STABILISERS, register_stabiliser = registry()
 
 
 @register_stabiliser("none")

@@ -9,14 +9,9 @@ PPE altogether.
 
 from __future__ import annotations
 
-SURFACE_DETECTORS: dict[str, callable] = {}
+from .registry import registry
 
-
-def register_detector(name):
-    def deco(fn):
-        SURFACE_DETECTORS[name] = fn
-        return fn
-    return deco
+SURFACE_DETECTORS, register_detector = registry()
 
 
 @register_detector("density")
