@@ -25,10 +25,8 @@ Writes benchmarks/results/accuracy-<host>.json and docs/accuracy-<host>.png
   PYTHONPATH=. python benchmarks/accuracy.py --quick     # < 3 min on 2 cores
   PYTHONPATH=. python benchmarks/accuracy.py             # full: spacings down to 0.005 m, ~1-2 h on 2 cores
 
-All runs use numerics.wall_clearance = 0.5 by default (--wall-clearance): with the
-solver's default 0 the 2D cylinder stops early with "a fluid particle left the tank"
-(the hard wall projects particles exactly onto phi = 0, and round-off puts some just
-outside; see benchmarks/stress.py's 'wall_clearance_0' case).
+All runs use the solver's default hard wall (numerics.wall_clearance = 0; --wall-clearance
+overrides it).
 """
 
 from __future__ import annotations
@@ -124,7 +122,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="small ladder, short runs (< 3 min on 2 cores)")
     ap.add_argument("--backend", default="numpy")
-    ap.add_argument("--wall-clearance", type=float, default=0.5)
+    ap.add_argument("--wall-clearance", type=float, default=0.0)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--docs", default=str(ROOT / "docs"))
     args = ap.parse_args(argv)

@@ -7,7 +7,7 @@ Cases (full mode / --quick):
 * fill 0.2 / 0.8 : at each fill's own linear f1 (analysis.linear)
 * dt ladder      : dt = 1e-3, 2e-3, 4e-3 s at 1.2 Hz (up to and past the stability limit)
 * coarse / fine  : l0 = 0.03 / 0.01 m (quick: 0.03 / 0.0125)
-* wall_clearance_0: the solver's default hard wall (0 l0), which stops early in 2D
+* wall_clearance_0: the hard wall at the tank surface (0 l0, the solver's default)
 
 For each: ran to the end?; deepest wall penetration (max over the samples of the
 max signed distance phi of the fluid particles, via an on_sample callback on the
@@ -132,7 +132,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="short runs (about 2 min on 2 cores)")
     ap.add_argument("--backend", default="numpy")
-    ap.add_argument("--wall-clearance", type=float, default=0.5)
+    ap.add_argument("--wall-clearance", type=float, default=0.0)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--docs", default=str(ROOT / "docs"))
     args = ap.parse_args(argv)
