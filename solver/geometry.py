@@ -105,7 +105,12 @@ def _axis_points(lo: float, hi: float, anchor: float, l0: float) -> np.ndarray:
 
 
 def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
-    """Fill the scene's lattice with fluid, wall and dummy particles."""
+    """Fill the scene's lattice with fluid, wall and dummy particles.
+
+    Every lattice site within l0 + re_max of the tank's surface is a fluid, wall or dummy site, so
+    a wall particle of a tank full of liquid has the complete lattice neighbourhood (n = n0), on a
+    staircase wall too.
+    """
     n = cfg.numerics
     l0, d = n.spacing, n.dimension
     re_max = max(n.re_number_density, n.re_gradient, n.re_laplacian) * l0
@@ -135,7 +140,7 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
     wall = (phi >= 0) & (phi < l0)
     dummy = (phi >= l0) & (phi < thickness)
     fluid_p = p[fluid]
-    jitter = getattr(n, "initial_jitter", 0.0)
+    jitter = n.initial_jitter
     if jitter > 0:
         # a fixed-seed disorder of the fluid lattice: the same case always starts the same way
         rng = np.random.default_rng(12345)

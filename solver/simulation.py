@@ -126,34 +126,8 @@ class Simulation:
         self._probe_setup(walls)
         self.last = {}
         self.settled = False
-        # reference number density of each wall particle: its value with the tank full of liquid, so that a
-        # staircase wall's gaps are not read as compression or free surface (n0 of the lattice for fluid rows)
-        self.wall_reference_density = self._wall_reference_density(cfg)
-        self.n0_rows = backend.asarray(np.concatenate([np.full(self.nf, self.n0["number_density"]),
-                                                       self.wall_reference_density]))
 
     # ------------------------------------------------------------------ helpers
-    def _wall_reference_density(self, cfg) -> np.ndarray:
-        """Number density [-] of each wall particle with every lattice site inside the tank filled."""
-        from .kernels import KERNELS
-        from dataclasses import replace
-        full = build_particles(replace(cfg, excitation=replace(cfg.excitation, initial_tilt=0.0),
-                                       tank=replace(cfg.tank, fill=0.999999)), self.scene)
-        p = full.positions
-        lattice_fluid = p[:full.n_fluid]
-        # sites above the fill level: the same lattice as this case's particles
-        pts = np.concatenate([lattice_fluid, self.particles.positions[self.nf:]])
-        tree = cKDTree(pts)
-        walls = self.particles.positions[self.nf:self.nf + self.nw]
-        re = self.radii["number_density"]
-        pairs = tree.query_ball_point(walls, re, return_sorted=False)
-        kern = KERNELS[cfg.numerics.kernel]
-        out = np.empty(self.nw)
-        for k, js in enumerate(pairs):
-            r = np.linalg.norm(pts[js] - walls[k], axis=1)
-            out[k] = kern(r[r > 0], re).sum()
-        return out
-
     def _probe_setup(self, walls):
         out = self.cfg.output
         probes = np.asarray(out.probes, float) if len(out.probes) else default_probes(self.scene, self.l0)
@@ -253,11 +227,11 @@ class Simulation:
         n0 = self.n0["number_density"]
         f_norm = be.f_vector_norm(nb) if self.need_f else None
         surf_f = self.surface_detector(xp, n_star[:nf], f_norm, n0, self.f0, n.beta, n.alpha, n.f_vector_density_limit)
-        surf_w = (n_star[nf:] < n.beta * self.n0_rows[nf:]) | ~be.fluid_wall_contact(nb)
+        surf_w = (n_star[nf:] < n.beta * n0) | ~be.fluid_wall_contact(nb)
         keep = ~xp.concatenate([surf_f, surf_w])
         # 4. PPE
         div = be.divergence(nb, u_star)
-        b = self.source(div, n_star, self.n0_rows, self.rho, dt, n.gamma) * keep
+        b = self.source(div, n_star, n0, self.rho, dt, n.gamma) * keep
         a, diag = be.ppe_matrix(nb, keep)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
         p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body)
