@@ -124,3 +124,57 @@ def test_pcg_matches_direct_solve():
     x, it, res = jacobi_pcg(np, lambda v: a @ v, b, np.zeros(n), a.diagonal(), 1e-12, 1000)
     assert res <= 1e-12 and it > 0
     np.testing.assert_allclose(x, spla.spsolve(a.tocsc(), b), rtol=1e-9)
+
+
+def _lattice_pairs(dim, l0, re, n_side):
+    p = _jittered_cloud(dim, l0, np.random.default_rng(), n_side=n_side, jitter=0.0)
+    pairs = cKDTree(p).query_pairs(re, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    rij = p[j] - p[i]
+    r = np.linalg.norm(rij, axis=1)
+    centre = np.all(np.abs(p - p.mean(axis=0)) < 1.5 * l0, axis=1)
+    return p, i, j, rij, r, KERNELS["tian_wan"](r, re), centre
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_min_pressure_gradient_of_linear_field(dim):
+    """Koshizuka's (P_j - P^_i) gradient is exact for a linear field on the lattice, whatever its offset."""
+    rng = np.random.default_rng()
+    l0, re = 0.01, 0.021
+    n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
+    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9 if dim == 2 else 7)
+    g = rng.normal(size=dim) * 1e3
+    pres = rng.uniform(0, 1e4) + p @ g
+    inside = w > 0
+    pmin = ops.neighbourhood_min(np, pres, i, j, inside, pres[j], pres[i], np.zeros(0, int), np.zeros(0, bool),
+                                 np.zeros(0))
+    assert np.all(pmin <= pres)
+    t_i = ops.pressure_gradient_pair(np, rij, r, w, pres[j] - pmin[i], n0, dim)
+    t_j = ops.pressure_gradient_pair(np, rij, r, w, pres[i] - pmin[j], n0, dim)
+    grad = ops.scatter_add(np, i, t_i, len(p)) - ops.scatter_add(np, j, t_j, len(p))
+    np.testing.assert_allclose(grad[centre], np.broadcast_to(g, grad[centre].shape), rtol=1e-9)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_divergence_of_linear_velocity_field(dim):
+    """The MPS divergence D/n0 sum (u_j - u_i).r_ij/r^2 W gives trace(grad u) on the lattice."""
+    rng = np.random.default_rng()
+    l0, re = 0.01, 0.021
+    n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
+    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9 if dim == 2 else 7)
+    grad_u = rng.normal(size=(dim, dim))
+    u = p @ grad_u.T + rng.normal(size=dim)
+    t = ops.velocity_divergence(np, i, j, rij, r, w, u[j] - u[i], n0, dim)
+    div = ops.scatter_add(np, i, t, len(p)) + ops.scatter_add(np, j, t, len(p))
+    np.testing.assert_allclose(div[centre], np.trace(grad_u), rtol=1e-9)
+
+
+def test_f_vector_vanishes_inside_and_matches_f0_on_a_flat_surface():
+    l0, re, dim = 0.01, 0.021, 2
+    n0, _, f0 = ops.lattice_constants("tian_wan", re, l0, dim)
+    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9)
+    f = ops.f_vector(np, i, j, rij, r, w, n0, dim, len(p))
+    np.testing.assert_allclose(f[centre], 0, atol=1e-12)
+    top = np.isclose(p[:, 1], p[:, 1].max()) & (np.abs(p[:, 0] - p[:, 0].mean()) < 1.5 * l0)
+    np.testing.assert_allclose(np.linalg.norm(f[top], axis=1), f0, rtol=1e-12)
+    assert np.all(f[top][:, 1] > 0), "F points out of the liquid"
