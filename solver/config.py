@@ -190,7 +190,6 @@ class CaseConfig:
         return config_from_dict(d)
 
 
-TABLES = {f.name: f.type for f in dataclasses.fields(CaseConfig)}
 TABLE_CLASSES = {
     "tank": TankConfig,
     "fluid": FluidConfig,
