@@ -2,7 +2,10 @@
 # One device call: [phase 1] build + GPU tests + benchmark (scripts/gpu_check.sh), then the reference 3D
 # sweep's cases in the order given, resumable (checkpoints every 0.5 s), for at most RUN_CAP seconds.
 #   PHASE=1 RUN_CAP=300 FREQS="1.2" bash scripts/gpu_run.sh
-# Wheels missing on the device (h5netcdf) travel in .whl/; results are packed into $OUT.
+# Wheels missing on the device (h5netcdf) travel in .whl/ (git-ignored; make it here with
+#   echo /.whl/ >> .git/info/exclude; python3 -m pip download --no-deps --only-binary=:all: -d .whl h5netcdf
+# and name .whl in the call's carry); without it the netCDF files are written as netCDF3 (scipy).
+# Results are packed into $OUT.
 set -u
 cd "$(dirname "$0")/.."
 OUT=${OUT:-/tmp/sweepmps-gpu}
