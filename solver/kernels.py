@@ -6,15 +6,9 @@ any array module) and returns W >= 0, zero for r >= re.
 
 from __future__ import annotations
 
-KERNELS: dict[str, callable] = {}
+from .registry import registry
 
-
-def register_kernel(name):
-    def deco(fn):
-        KERNELS[name] = fn
-        fn.kernel_name = name
-        return fn
-    return deco
+KERNELS, register_kernel = registry()
 
 
 @register_kernel("tian_wan")

@@ -143,10 +143,9 @@ class Simulation:
         from dataclasses import replace
         cfg = self.cfg
         flat = build_particles(replace(cfg, excitation=replace(cfg.excitation, initial_tilt=0.0)), self.scene)
-        self.gauge_rest = np.zeros(len(self.gauges))
-        self.gauge_rest = self._strip_elevation(flat.positions[:flat.n_fluid], xp=np)
+        self.gauge_rest = self._strip_elevation(flat.positions[:flat.n_fluid], xp=np, rest=0.0)
 
-    def _strip_elevation(self, pos, xp=None):
+    def _strip_elevation(self, pos, xp=None, rest=None):
         """Free-surface elevation [m] at each gauge: liquid volume in a vertical strip of width 2 l0
         (and depth 2 l0 about x = 0 in 3D) over the strip's plan area, minus its rest value.
 
@@ -163,7 +162,7 @@ class Simulation:
             if sel is not None:
                 m &= sel
             out.append(float(xp.count_nonzero(m)) * l0 ** d / area)
-        return np.asarray(out) - self.gauge_rest
+        return np.asarray(out) - (self.gauge_rest if rest is None else rest)
 
     def settle(self) -> None:
         """Relax the initial particles for numerics.settle_time under gravity alone, zeroing the velocities
