@@ -443,8 +443,36 @@ def summary(res):
             print(f"{dim}    ERROR {r['error']}")
 
 
+def markdown(res):
+    """The docs/performance.md tables of one result file."""
+    lines = [f"{res.get('device_name', '?')}, commit {str(res.get('commit', '?'))[:7]}, {res.get('date', '?')}; host "
+             f"{res.get('host_cpu', '?')} ({res.get('host_cpus', '?')} CPUs); copy bandwidth "
+             f"{res.get('copy_bandwidth_gbs', float('nan')):.0f} GB/s", "",
+             "| case | backend | steps timed | ms per step | CG iterations per step |", "| --- | --- | --- | --- | --- |"]
+    for dim in ("2d", "3d"):
+        r = res.get(dim, {})
+        for key, label in (("numpy", "NumPy, sloshing state"), ("cupy", "CuPy, sloshing state"),
+                           ("numpy_from_rest", "NumPy, first steps from rest"),
+                           ("cupy_from_rest", "CuPy, first steps from rest")):
+            if key in r:
+                x = r[key]
+                lines.append(f"| {dim.upper()} (t0 = {r.get('from_t', 0.0) if 'rest' not in key else 0.0} s) | {label} | "
+                             f"{x['steps']} | {x['ms_per_step']:.3f} | {x['cg_iterations']:.1f} |")
+    lines += ["", "| case | " + " | ".join(PHASE_ORDER) + " |", "| --- |" + " --- |" * len(PHASE_ORDER)]
+    for dim in ("2d", "3d"):
+        ph = res.get(dim, {}).get("profile", {}).get("ms_per_step")
+        if ph:
+            lines.append(f"| {dim.upper()} | " + " | ".join(f"{ph.get(k, 0.0):.3f}" for k in PHASE_ORDER) + " |")
+    return "\n".join(lines)
+
+
+PHASE_ORDER = ("neighbour search", "density+surface", "PPE assembly", "CG", "viscosity", "collision",
+               "pressure gradient", "other (simulation's own array work, host syncs)", "total")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--table", metavar="JSON", help="print the markdown tables of a result file and exit")
     ap.add_argument("--cases", default="2d,3d")
     ap.add_argument("--t2d", type=float, default=2.0, help="2D: simulated time before the timed steps [s]")
     ap.add_argument("--steps2d", type=int, default=1000)
@@ -456,6 +484,10 @@ def main(argv=None):
     ap.add_argument("--cap", type=float, default=90.0, help="seconds per timed part")
     ap.add_argument("--out", default=os.environ.get("OUT", "."))
     args = ap.parse_args(argv)
+    if args.table:
+        with open(args.table) as f:
+            print(markdown(json.load(f)))
+        return None
 
     import cupy as cp
     from solver.backend import make_backend
