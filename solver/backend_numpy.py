@@ -29,6 +29,34 @@ try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x (2x faste
     from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
 except ImportError:  # pragma: no cover
     _csr_matvec = None
+try:
+    from scipy.sparse._sparsetools import coo_tocsr as _coo_tocsr
+except ImportError:  # pragma: no cover
+    _coo_tocsr = None
+from scipy.linalg.blas import daxpy as _daxpy, ddot as _ddot   # y += a x and x.y in one call each
+
+
+def _csr(size, rows, cols, data):
+    """CSR matrix of the COO entries (no duplicates) in one pass of SciPy's kernel; rows keep entry order."""
+    if _coo_tocsr is None:  # pragma: no cover
+        return sp.coo_matrix((data, (rows, cols)), shape=(size, size)).tocsr()
+    nnz = len(data)
+    indptr, indices, values = np.empty(size + 1, np.int32), np.empty(nnz, np.int32), np.empty(nnz)
+    _coo_tocsr(size, size, nnz, rows.astype(np.int32), cols.astype(np.int32), data, indptr, indices, values)
+    return sp.csr_matrix((values, indices, indptr), shape=(size, size), copy=False)
+
+
+def _rows(a, index):
+    """a[index] along the first axis (np.take: ~10x faster than fancy indexing for (N, D) arrays)."""
+    return a.take(index, axis=0)
+
+
+def _rowdot(a, b):
+    """Row-wise dot product of two (P, D) arrays (faster than einsum for D = 2, 3)."""
+    out = a[:, 0] * b[:, 0]
+    for k in range(1, a.shape[1]):
+        out += a[:, k] * b[:, k]
+    return out
 
 
 @dataclass
@@ -44,11 +72,20 @@ class PairGeometry:
 
 @dataclass
 class Neighbours:
-    """The pair lists at one set of fluid positions."""
+    """The pairs within the largest radius at one set of fluid positions.
+
+    ``ff_in`` / ``fb_in`` index the candidate lists (the Verlet lists of the
+    last rebuild): the PPE matrix keeps its pattern over the candidates and
+    drops the rest.  In ``fb`` the first ``n_fw`` pairs have a wall particle at
+    their boundary end, the others a dummy.
+    """
 
     ff: PairGeometry
     fb: PairGeometry
     positions: np.ndarray
+    ff_in: np.ndarray
+    fb_in: np.ndarray
+    n_fw: int
 
 
 @register_backend("numpy")
@@ -81,7 +118,7 @@ class NumpyBackend(Backend):
         self._ref_positions = None
         self._candidates = None
         self._static_wall()
-        self._ppe_pattern = None
+        self._diag_index = np.arange(self.nf + self.nw)
 
     def _static_wall(self):
         """Wall-wall and wall-dummy pairs, once: the static part of the walls' number density and PPE rows."""
@@ -113,7 +150,6 @@ class NumpyBackend(Backend):
         self.n_fw = int(np.count_nonzero(bj < self.nw))
         self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64), bi, bj)
         self._ref_positions = pos.copy()
-        self._ppe_pattern = None
         self.n_builds += 1
 
     def reference_positions(self):
@@ -127,19 +163,25 @@ class NumpyBackend(Backend):
     def neighbours(self, pos) -> Neighbours:
         """Pair geometry at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up.
 
-        The candidate lists (pairs closer than r_max + skin at the last build) are
-        not compacted: pairs beyond an operator's radius simply get W = 0, which
-        keeps the PPE matrix's sparsity pattern fixed between rebuilds.
+        The candidate lists hold the pairs closer than r_max + skin at the last
+        build; each step keeps those closer than r_max (every operator's pairs),
+        so that no operator pays for the skin.
         """
         if (self._candidates is None or self._ref_positions.shape != pos.shape
                 or np.max(np.sum((pos - self._ref_positions) ** 2, axis=1)) > (0.5 * self.s.skin) ** 2):
             self._rebuild(pos)
         ci, cj, bi, bj = self._candidates
-        rij = pos[cj] - pos[ci]
-        ff = PairGeometry(ci, cj, rij, np.sqrt(np.einsum("pd,pd->p", rij, rij)))
-        rib = self.boundary_positions[bj] - pos[bi]
-        fb = PairGeometry(bi, bj, rib, np.sqrt(np.einsum("pd,pd->p", rib, rib)))
-        return Neighbours(ff, fb, pos)
+        r2_max = self.r_max * self.r_max
+        rij = _rows(pos, cj) - _rows(pos, ci)
+        r2 = _rowdot(rij, rij)
+        ff_in = np.flatnonzero(r2 < r2_max)
+        ff = PairGeometry(ci.take(ff_in), cj.take(ff_in), _rows(rij, ff_in), np.sqrt(r2.take(ff_in)))
+        rib = _rows(self.boundary_positions, bj) - _rows(pos, bi)
+        r2 = _rowdot(rib, rib)
+        fb_in = np.flatnonzero(r2 < r2_max)
+        fb = PairGeometry(bi.take(fb_in), bj.take(fb_in), _rows(rib, fb_in), np.sqrt(r2.take(fb_in)))
+        n_fw = int(np.searchsorted(fb_in, self.n_fw))
+        return Neighbours(ff, fb, pos, ff_in, fb_in, n_fw)
 
     def _w(self, g: PairGeometry, op: str):
         re = self.s.radii[op]
@@ -150,7 +192,7 @@ class NumpyBackend(Backend):
     # --------------------------------------------------------------- operators
     def number_density(self, nb: Neighbours):
         """n* of fluid and wall particles, shape (Nf + Nw,): fluid pairs, fluid-boundary pairs, static wall part."""
-        nf, nw, k = self.nf, self.nw, self.n_fw
+        nf, nw, k = self.nf, self.nw, nb.n_fw
         w = self._w(nb.ff, "number_density")
         wb = self._w(nb.fb, "number_density")
         n_f = (np.bincount(nb.ff.i, w, minlength=nf) + np.bincount(nb.ff.j, w, minlength=nf)
@@ -166,7 +208,7 @@ class NumpyBackend(Backend):
         wb = self._w(nb.fb, "number_density")
         e = nb.fb.rij * (wb / np.maximum(nb.fb.r, 1e-300))[:, None]
         f -= (d / n0) * ops.scatter_add(np, nb.fb.i, e, nf)
-        return np.sqrt(np.einsum("pd,pd->p", f, f))
+        return np.sqrt(_rowdot(f, f))
 
     def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
         """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and minus its wall part summed.
@@ -176,9 +218,9 @@ class NumpyBackend(Backend):
         nf, d = self.nf, self.dim
         n0, lam = self.s.n0["laplacian"], self.s.lambda0["laplacian"]
         w = self._w(nb.ff, "laplacian")
-        a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, vel[nb.ff.i], vel[nb.ff.j], n0, lam, d, nf, nf)
+        a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, _rows(vel, nb.ff.i), _rows(vel, nb.ff.j), n0, lam, d, nf, nf)
         wb = self._w(nb.fb, "laplacian")
-        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, vel[nb.fb.i], np.zeros((len(wb), d)), n0, lam, d, nf)
+        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, _rows(vel, nb.fb.i), np.zeros((len(wb), d)), n0, lam, d, nf)
         return nu * (a_i + a_j + a_b), -nu * a_b.sum(axis=0)
 
     def divergence(self, nb: Neighbours, vel):
@@ -186,35 +228,22 @@ class NumpyBackend(Backend):
 
         Dummy particles carry no PPE unknown and take no part in the divergence.
         """
-        nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], self.n_fw
+        nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], nb.n_fw
         w = self._w(nb.ff, "gradient")
-        t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, vel[nb.ff.j] - vel[nb.ff.i], n0, d)
+        t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, _rows(vel, nb.ff.j) - _rows(vel, nb.ff.i),
+                                    n0, d)
         div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
         fi, fj = nb.fb.i[:k], nb.fb.j[:k]
         wb = self._w(nb.fb, "gradient")[:k]
-        tb = ops.velocity_divergence(np, fi, fj, nb.fb.rij[:k], nb.fb.r[:k], wb, -vel[fi], n0, d)
+        tb = ops.velocity_divergence(np, fi, fj, nb.fb.rij[:k], nb.fb.r[:k], wb, -_rows(vel, fi), n0, d)
         div_f += np.bincount(fi, tb, minlength=nf)
         div_w = np.bincount(fj, tb, minlength=nw)
         return np.concatenate([div_f, div_w])
 
     def fluid_wall_contact(self, nb: Neighbours):
         """Whether each wall particle has a fluid particle within the Laplacian radius, shape (Nw,)."""
-        k = self.n_fw
+        k = nb.n_fw
         return np.bincount(nb.fb.j[:k], self._w(nb.fb, "laplacian")[:k], minlength=self.nw) > 0
-
-    def _pattern(self, nb: Neighbours):
-        """The PPE matrix's CSR pattern over the candidate pairs, fixed until the next rebuild."""
-        if self._ppe_pattern is None:
-            nf, nw, k = self.nf, self.nw, self.n_fw
-            size = nf + nw
-            i = np.concatenate([nb.ff.i, nb.fb.i[:k], self.ww_i + nf])
-            j = np.concatenate([nb.ff.j, nb.fb.j[:k] + nf, self.ww_j + nf])
-            rows = np.concatenate([i, j, np.arange(size)])
-            cols = np.concatenate([j, i, np.arange(size)])
-            order = np.lexsort((cols, rows))
-            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=size))])
-            self._ppe_pattern = (i, j, order, cols[order].astype(np.int32), indptr.astype(np.int32))
-        return self._ppe_pattern
 
     def ppe_matrix(self, nb: Neighbours, keep):
         """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
@@ -223,19 +252,24 @@ class NumpyBackend(Backend):
         identity rows with zero off-diagonals, so A stays symmetric positive
         definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
         (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij,
-        c = 2D / (n0 lambda0).
+        c = 2D / (n0 lambda0).  Only non-zero entries are stored: each row holds
+        its diagonal, then its pairs in pair-list order (columns unsorted).
         """
-        nf, nw, k = self.nf, self.nw, self.n_fw
+        nf, nw, k = self.nf, self.nw, nb.n_fw
         size = nf + nw
         c = 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
-        i, j, order, indices, indptr = self._pattern(nb)
+        i = np.concatenate([nb.ff.i, nb.fb.i[:k], self.ww_i + nf])
+        j = np.concatenate([nb.ff.j, nb.fb.j[:k] + nf, self.ww_j + nf])
         w = np.concatenate([self._w(nb.ff, "laplacian"), self._w(nb.fb, "laplacian")[:k], self.ww_w])
         keep = np.asarray(keep, bool)
         diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
         diag = np.where(keep, diag, 1.0)
-        off = (-c) * w * (keep[i] & keep[j])
-        data = np.concatenate([off, off, diag])[order]
-        return sp.csr_matrix((data, indices, indptr), shape=(size, size)), diag
+        stored = np.flatnonzero(keep.take(i) & keep.take(j) & (w > 0.0))
+        i, j, off = i.take(stored), j.take(stored), (-c) * w.take(stored)
+        rows = np.concatenate([self._diag_index, i, j])
+        cols = np.concatenate([self._diag_index, j, i])
+        data = np.concatenate([diag, off, off])
+        return _csr(size, rows, cols, data), diag
 
     def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
         """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual).
@@ -248,7 +282,7 @@ class NumpyBackend(Backend):
             return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
         n = a.shape[0]
         indptr, indices, data = a.indptr, a.indices, a.data
-        dot = np.dot
+        dot, axpy = _ddot, _daxpy
         bnorm = float(np.sqrt(dot(b, b)))
         if bnorm == 0.0:
             return np.zeros_like(b), 0, 0.0
@@ -260,25 +294,22 @@ class NumpyBackend(Backend):
         r -= ap
         z = inv * r
         p = z.copy()
-        rz = float(dot(r, z))
+        rz = dot(r, z)
         stop = (tol * bnorm) ** 2
-        rr = float(dot(r, r))
+        rr = dot(r, r)
         k = 0
-        tmp = np.empty(n)
         while rr > stop and k < maxiter:
             ap.fill(0.0)
             _csr_matvec(n, n, indptr, indices, data, p, ap)
-            alpha = rz / float(dot(p, ap))
-            np.multiply(p, alpha, out=tmp)
-            x += tmp
-            np.multiply(ap, alpha, out=tmp)
-            r -= tmp
-            rr = float(dot(r, r))
+            alpha = rz / dot(p, ap)
+            axpy(p, x, a=alpha)
+            axpy(ap, r, a=-alpha)
+            rr = dot(r, r)
             k += 1
             if rr <= stop:
                 break
             np.multiply(inv, r, out=z)
-            rz_new = float(dot(r, z))
+            rz_new = dot(r, z)
             p *= rz_new / rz
             p += z
             rz = rz_new
@@ -335,7 +366,7 @@ class NumpyBackend(Backend):
         m = g.r < distance
         if m.any():
             i, j, e = g.i[m], g.j[m], g.rij[m] / g.r[m, None]
-            vn = np.einsum("pd,pd->p", vel[j] - vel[i], e)
+            vn = _rowdot(_rows(vel, j) - _rows(vel, i), e)
             hit = vn < 0
             imp = (0.5 * (1.0 + restitution) * vn * hit)[:, None] * e
             dv += ops.scatter_add(np, i, imp, nf) - ops.scatter_add(np, j, imp, nf)
@@ -343,7 +374,7 @@ class NumpyBackend(Backend):
         m = g.r < distance
         if m.any():
             i, e = g.i[m], g.rij[m] / g.r[m, None]
-            vn = -np.einsum("pd,pd->p", vel[i], e)
+            vn = -_rowdot(_rows(vel, i), e)
             imp = ((1.0 + restitution) * vn * (vn < 0))[:, None] * e
             dv += ops.scatter_add(np, i, imp, nf)
             wall_impulse = -imp.sum(axis=0)

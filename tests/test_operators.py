@@ -87,7 +87,7 @@ def test_gradient_of_linear_field_on_lattice():
     grad = ops.scatter_add(np, i, t, len(p)) - ops.scatter_add(np, j, t, len(p))
     centre = np.all(np.abs(p - p.mean(axis=0)) < 1.5 * l0, axis=1)
     np.testing.assert_allclose(grad[centre], np.broadcast_to(g, grad[centre].shape), rtol=1e-9)
-    assert np.allclose(t.sum(axis=0) * 0, 0)  # pair terms exist
+    assert len(t) > 3 * len(p) and np.abs(t).max() > 0, "the lattice has pairs with non-zero terms"
     # momentum conservation: the pair terms cancel over the whole set
     np.testing.assert_allclose(grad.sum(axis=0), 0, atol=1e-6 * np.abs(grad).max())
 

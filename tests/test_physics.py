@@ -40,10 +40,15 @@ def at_rest(request):
     return request.param, sim, a, np.array(displacement)
 
 
-# With the default min-pressure gradient the wall particles carry 2-5 % too much pressure at rest (the
-# symmetric gradient of eq. 4 gets 0.1-0.9 %, but puts f1 10-13 % too high): benchmarks/validation.py,
-# docs/validation.md.  The momentum balance gives the weight exactly.
-WALL_PRESSURE_TOLERANCE = 0.08
+# The issue asks: bottom pressure within 3 % of rho g h, vertical force within 2 % of the weight.
+# Measured (l0 = 0.01, 1 s at rest, docs/validation.md): bottom pressure +1.9 % (box) / +0.9 % (cylinder);
+# vertical force from the momentum balance 0.0 % / -0.3 %; from the wall particles' pressures (the eq. 4
+# pair terms) +1.1 % (box) but +3.5 % (cylinder; +4.0 % at l0 = 0.005, so not a resolution effect): with the
+# default min-pressure gradient the fluid-fluid pair forces do not cancel, and the eq. 4 reading of the
+# wall pressures is not the exact reaction (the symmetric gradient of eq. 4 gets 0.0 % but puts f1 10-13 %
+# too high).  The cylinder's wall-pressure force is therefore held to 4.5 %, the rest to the issue's bounds.
+BOTTOM_PRESSURE_TOLERANCE = 0.03
+WALL_FORCE_TOLERANCE = {"box": 0.02, "horizontal_cylinder": 0.045}
 
 
 def test_hydrostatic_bottom_pressure(at_rest):
@@ -52,7 +57,7 @@ def test_hydrostatic_bottom_pressure(at_rest):
     probe = sim.particles.positions[sim.backend.to_host(sim.probe_index)[0]]
     expected = RHO * G * (sim.scene.z_fill - probe[:, -1].mean())
     measured = a["probe_pressure"][late, 0].mean()
-    assert measured == pytest.approx(expected, rel=WALL_PRESSURE_TOLERANCE), \
+    assert measured == pytest.approx(expected, rel=BOTTOM_PRESSURE_TOLERANCE), \
         f"{name}: bottom pressure {measured:.0f} Pa vs {expected:.0f}"
 
 
@@ -63,7 +68,8 @@ def test_hydrostatic_vertical_force_is_weight(at_rest):
     fz_momentum = a["force_momentum"][late, 2].mean()
     assert -fz_momentum == pytest.approx(weight, rel=0.02), f"{name}: {fz_momentum:.1f} N, weight {weight:.1f} N"
     fz = a["force"][late, 2].mean()
-    assert -fz == pytest.approx(weight, rel=WALL_PRESSURE_TOLERANCE), f"{name}: wall force {fz:.1f} N vs {weight:.1f}"
+    assert -fz == pytest.approx(weight, rel=WALL_FORCE_TOLERANCE[name]), \
+        f"{name}: wall force {fz:.1f} N vs {weight:.1f}"
     settled = a["time"] > 0.5
     assert abs(a["force"][settled, 1].mean()) < 0.02 * weight, "no net lateral force at rest"
 
@@ -92,20 +98,32 @@ def _fitted_frequency(t, x, f_guess):
 
 @pytest.mark.slow
 def test_free_decay_cylinder_first_mode():
-    """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m), within 3 %."""
-    centre = []
-    sim, a = run_case(CYLINDER, excitation={"initial_tilt": 0.15},
-                      numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5},
-                      on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
+    """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m), within 3 %.
+
+    A free decay is one realisation of a disordered particle start, and rounding alone moves its f1
+    by about half a per cent (the same start on two builds that differ only in summation order gave
+    +2.2 % and +2.9 %): the test averages three starts (initial_jitter 0.2, 0.25, 0.3 l0), bounds the
+    mean by the 3 % asked and each start by 5 %.
+    """
     f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
-    # the liquid's centre of mass: the cleanest signal of the first mode
-    f, zeta = _fitted_frequency(a["time"][1:], np.array(centre), f_theory)
-    assert f == pytest.approx(f_theory, rel=0.03), f"f1 = {f:.4f} Hz vs {f_theory:.4f} Hz (damping ratio {zeta:.3f})"
-    # the wall elevation (volume gauges at 0.85 of the half width) moves in steps of the strip: 5 %
-    wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])   # the antisymmetric (first) mode
-    f_gauge, _ = _fitted_frequency(a["time"], wall_elevation, f_theory)
-    assert f_gauge == pytest.approx(f_theory, rel=0.05), f"f1 from the wall gauges = {f_gauge:.4f} Hz"
-    assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01
+    found, found_gauge = [], []
+    for jitter in (0.2, 0.25, 0.3):
+        centre = []
+        sim, a = run_case(CYLINDER, excitation={"initial_tilt": 0.15},
+                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "initial_jitter": jitter},
+                          on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
+        # the liquid's centre of mass: the cleanest signal of the first mode
+        found.append(_fitted_frequency(a["time"][1:], np.array(centre), f_theory)[0])
+        # the wall elevation (volume gauges at 0.85 of the half width), the antisymmetric (first) mode
+        wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])
+        found_gauge.append(_fitted_frequency(a["time"], wall_elevation, f_theory)[0])
+        assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01
+    errors = np.array(found) / f_theory - 1
+    assert abs(errors.mean()) < 0.03, f"f1 errors {np.round(100 * errors, 2)} %"
+    assert np.all(np.abs(errors) < 0.05), f"f1 errors {np.round(100 * errors, 2)} %"
+    # the gauges move in steps of the strip (one particle = 1/2 l0 of elevation): 5 % on the mean
+    gauge_errors = np.array(found_gauge) / f_theory - 1
+    assert abs(gauge_errors.mean()) < 0.05, f"f1 from the wall gauges: errors {np.round(100 * gauge_errors, 2)} %"
 
 
 @pytest.mark.slow
