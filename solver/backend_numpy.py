@@ -42,7 +42,8 @@ def _csr(size, rows, cols, data):
         return sp.coo_matrix((data, (rows, cols)), shape=(size, size)).tocsr()
     nnz = len(data)
     indptr, indices, values = np.empty(size + 1, np.int32), np.empty(nnz, np.int32), np.empty(nnz)
-    _coo_tocsr(size, size, nnz, rows.astype(np.int32), cols.astype(np.int32), data, indptr, indices, values)
+    _coo_tocsr(size, size, nnz, rows.astype(np.int32, copy=False), cols.astype(np.int32, copy=False), data, indptr, indices,
+               values)
     return sp.csr_matrix((values, indices, indptr), shape=(size, size), copy=False)
 
 
@@ -118,7 +119,7 @@ class NumpyBackend(Backend):
         self._ref_positions = None
         self._candidates = None
         self._static_wall()
-        self._diag_index = np.arange(self.nf + self.nw)
+        self._diag_index = np.arange(self.nf + self.nw, dtype=np.int32)
 
     def _static_wall(self):
         """Wall-wall and wall-dummy pairs, once: the static part of the walls' number density and PPE rows."""
@@ -137,18 +138,18 @@ class NumpyBackend(Backend):
         both = (a < nw) & (b < nw)
         w_l = self.kernel(r[both], s.radii["laplacian"])
         nz = w_l > 0
-        self.ww_i, self.ww_j, self.ww_w = a[both][nz], b[both][nz], w_l[nz]
+        self.ww_i, self.ww_j, self.ww_w = a[both][nz].astype(np.int32), b[both][nz].astype(np.int32), w_l[nz]
 
     # ------------------------------------------------------------- neighbours
     def _rebuild(self, pos):
         tree_f = cKDTree(pos)
         ff = tree_f.query_pairs(self.r_cut, output_type="ndarray")
         fb = tree_f.sparse_distance_matrix(self.tree_b, self.r_cut, output_type="ndarray")
-        bi, bj = fb["i"].astype(np.int64), fb["j"].astype(np.int64)
+        bi, bj = fb["i"].astype(np.int32), fb["j"].astype(np.int32)
         order = np.argsort(bj >= self.nw, kind="stable")      # wall neighbours first, then dummies
         bi, bj = bi[order], bj[order]
         self.n_fw = int(np.count_nonzero(bj < self.nw))
-        self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64), bi, bj)
+        self._candidates = (ff[:, 0].astype(np.int32), ff[:, 1].astype(np.int32), bi, bj)
         self._ref_positions = pos.copy()
         self.n_builds += 1
 
@@ -189,6 +190,19 @@ class NumpyBackend(Backend):
             g.w[re] = self.kernel(g.r, re)
         return g.w[re]
 
+    def _weighted_directions(self, g: PairGeometry, op: str, power: int):
+        """Per coordinate k, the contiguous arrays (r_j - r_i)_k W / |r_ij|^power, cached per radius.
+
+        power 2 is the pair factor of the gradient and divergence models (eq. 4, 7), power 1 that of
+        the F-vector (eq. 8).  Operators then gather and scatter 1-D arrays only.
+        """
+        key = (op, power, self.s.radii[op])
+        if key not in g.w:
+            r = np.maximum(g.r, 1e-300)
+            f = self._w(g, op) / (r * r if power == 2 else r)
+            g.w[key] = [g.rij[:, k] * f for k in range(self.dim)]
+        return g.w[key]
+
     # --------------------------------------------------------------- operators
     def number_density(self, nb: Neighbours):
         """n* of fluid and wall particles, shape (Nf + Nw,): fluid pairs, fluid-boundary pairs, static wall part."""
@@ -201,41 +215,60 @@ class NumpyBackend(Backend):
         return np.concatenate([n_f, n_w])
 
     def f_vector_norm(self, nb: Neighbours):
-        """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours."""
+        """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours.
+
+        The same sums as :func:`solver.operators.f_vector`, one coordinate at a time.
+        """
         nf, d, n0 = self.nf, self.dim, self.s.n0["number_density"]
-        w = self._w(nb.ff, "number_density")
-        f = ops.f_vector(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, n0, d, nf)
-        wb = self._w(nb.fb, "number_density")
-        e = nb.fb.rij * (wb / np.maximum(nb.fb.r, 1e-300))[:, None]
-        f -= (d / n0) * ops.scatter_add(np, nb.fb.i, e, nf)
-        return np.sqrt(_rowdot(f, f))
+        e = self._weighted_directions(nb.ff, "number_density", 1)
+        eb = self._weighted_directions(nb.fb, "number_density", 1)
+        out = np.zeros(nf)
+        for k in range(d):
+            fk = (np.bincount(nb.ff.j, e[k], minlength=nf) - np.bincount(nb.ff.i, e[k], minlength=nf)
+                  - np.bincount(nb.fb.i, eb[k], minlength=nf))
+            out += fk * fk
+        return (d / n0) * np.sqrt(out)
 
     def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
         """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and minus its wall part summed.
 
-        The second value times the particle mass is the viscous force of the liquid on the tank.
+        The second value times the particle mass is the viscous force of the liquid on the tank.  The
+        sums of :func:`solver.operators.laplacian`, one velocity component at a time.
         """
         nf, d = self.nf, self.dim
-        n0, lam = self.s.n0["laplacian"], self.s.lambda0["laplacian"]
+        c = nu * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
         w = self._w(nb.ff, "laplacian")
-        a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, _rows(vel, nb.ff.i), _rows(vel, nb.ff.j), n0, lam, d, nf, nf)
         wb = self._w(nb.fb, "laplacian")
-        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, _rows(vel, nb.fb.i), np.zeros((len(wb), d)), n0, lam, d, nf)
-        return nu * (a_i + a_j + a_b), -nu * a_b.sum(axis=0)
+        acc = np.empty((nf, d))
+        wall = np.empty(d)
+        for k in range(d):
+            u = vel[:, k]
+            diff = (u.take(nb.ff.j) - u.take(nb.ff.i)) * w
+            diff_b = u.take(nb.fb.i) * wb           # walls at rest: (0 - u_i) W, with the sign below
+            acc[:, k] = c * (np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf)
+                             - np.bincount(nb.fb.i, diff_b, minlength=nf))
+            wall[k] = c * diff_b.sum()
+        return acc, wall
 
     def divergence(self, nb: Neighbours, vel):
         """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0).
 
-        Dummy particles carry no PPE unknown and take no part in the divergence.
+        Dummy particles carry no PPE unknown and take no part in the divergence.  The pair terms of
+        :func:`solver.operators.velocity_divergence`, one velocity component at a time.
         """
         nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], nb.n_fw
-        w = self._w(nb.ff, "gradient")
-        t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, _rows(vel, nb.ff.j) - _rows(vel, nb.ff.i),
-                                    n0, d)
-        div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
+        e = self._weighted_directions(nb.ff, "gradient", 2)
+        eb = self._weighted_directions(nb.fb, "gradient", 2)
         fi, fj = nb.fb.i[:k], nb.fb.j[:k]
-        wb = self._w(nb.fb, "gradient")[:k]
-        tb = ops.velocity_divergence(np, fi, fj, nb.fb.rij[:k], nb.fb.r[:k], wb, -_rows(vel, fi), n0, d)
+        t = np.zeros(len(nb.ff.i))
+        tb = np.zeros(k)
+        for c in range(d):
+            u = vel[:, c]
+            t += (u.take(nb.ff.j) - u.take(nb.ff.i)) * e[c]
+            tb -= u.take(fi) * eb[c][:k]
+        t *= d / n0
+        tb *= d / n0
+        div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
         div_f += np.bincount(fi, tb, minlength=nf)
         div_w = np.bincount(fj, tb, minlength=nw)
         return np.concatenate([div_f, div_w])
@@ -331,25 +364,27 @@ class NumpyBackend(Backend):
         of P n over the wetted wall).
         """
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
-        w = self._w(nb.ff, "gradient")
-        wb = self._w(nb.fb, "gradient")
+        i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
+        e = self._weighted_directions(nb.ff, "gradient", 2)
+        eb = self._weighted_directions(nb.fb, "gradient", 2)
         p_b = np.concatenate([p_fw[nf:], p_dummy])
+        p_i, p_j, p_bi, p_bj = p_fw.take(i), p_fw.take(j), p_fw.take(bi), p_b.take(bj)
         if model == "symmetric":
-            t = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] + p_fw[nb.ff.j], n0, d)
-            g = ops.scatter_add(np, nb.ff.i, t, nf) - ops.scatter_add(np, nb.ff.j, t, nf)
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
+            s_i = s_j = p_i + p_j
+            s_b = p_bi + p_bj
         else:
-            p_min = ops.neighbourhood_min(np, p_fw[:nf], nb.ff.i, nb.ff.j, w > 0, p_fw[nb.ff.j], p_fw[nb.ff.i],
-                                          nb.fb.i, wb > 0, p_b[nb.fb.j])
-            t_i = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.j] - p_min[nb.ff.i], n0, d)
-            t_j = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] - p_min[nb.ff.j], n0, d)
-            g = ops.scatter_add(np, nb.ff.i, t_i, nf) - ops.scatter_add(np, nb.ff.j, t_j, nf)
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_b[nb.fb.j] - p_min[nb.fb.i], n0, d)
-        g += ops.scatter_add(np, nb.fb.i, tb, nf)
-        if model != "symmetric":
-            # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
-        return g, tb.sum(axis=0)
+            w, wb = self._w(nb.ff, "gradient"), self._w(nb.fb, "gradient")
+            p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_j, p_i, bi, wb > 0, p_bj)
+            s_i, s_j, s_b = p_j - p_min.take(i), p_i - p_min.take(j), p_bj - p_min.take(bi)
+        g = np.empty((nf, d))
+        wall = np.empty(d)
+        # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
+        s_wall = p_bi + p_bj
+        for k in range(d):
+            g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
+                       + np.bincount(bi, s_b * eb[k], minlength=nf))
+            wall[k] = np.dot(s_wall, eb[k])
+        return (d / n0) * g, (d / n0) * wall
 
     def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
         """Velocity change of the collision model (Lee et al. 2011) for pairs closer than ``distance`` [m].
