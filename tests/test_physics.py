@@ -45,7 +45,7 @@ def at_rest(request):
 # vertical force from the momentum balance 0.0 % / -0.3 %; from the wall particles' pressures (the eq. 4
 # pair terms) +1.1 % (box) but +3.5 % (cylinder; +4.0 % at l0 = 0.005, so not a resolution effect): with the
 # default min-pressure gradient the fluid-fluid pair forces do not cancel, and the eq. 4 reading of the
-# wall pressures is not the exact reaction (the symmetric gradient of eq. 4 gets 0.0 % but puts f1 10-13 %
+# wall pressures is not the exact reaction (the symmetric gradient of eq. 4 gets 0.0 % but puts f1 12-15 %
 # too high).  The cylinder's wall-pressure force is therefore held to 4.5 %, the rest to the issue's bounds.
 BOTTOM_PRESSURE_TOLERANCE = 0.03
 WALL_FORCE_TOLERANCE = {"box": 0.02, "horizontal_cylinder": 0.045}
