@@ -29,6 +29,35 @@ try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x (2x faste
     from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
 except ImportError:  # pragma: no cover
     _csr_matvec = None
+try:
+    from scipy.sparse._sparsetools import coo_tocsr as _coo_tocsr
+except ImportError:  # pragma: no cover
+    _coo_tocsr = None
+from scipy.linalg.blas import daxpy as _daxpy, ddot as _ddot   # y += a x and x.y in one call each
+
+
+def _csr(size, rows, cols, data):
+    """CSR matrix of the COO entries (no duplicates) in one pass of SciPy's kernel; rows keep entry order."""
+    if _coo_tocsr is None:  # pragma: no cover
+        return sp.coo_matrix((data, (rows, cols)), shape=(size, size)).tocsr()
+    nnz = len(data)
+    indptr, indices, values = np.empty(size + 1, np.int32), np.empty(nnz, np.int32), np.empty(nnz)
+    _coo_tocsr(size, size, nnz, rows.astype(np.int32, copy=False), cols.astype(np.int32, copy=False), data, indptr, indices,
+               values)
+    return sp.csr_matrix((values, indices, indptr), shape=(size, size), copy=False)
+
+
+def _rows(a, index):
+    """a[index] along the first axis (np.take: ~10x faster than fancy indexing for (N, D) arrays)."""
+    return a.take(index, axis=0)
+
+
+def _rowdot(a, b):
+    """Row-wise dot product of two (P, D) arrays (faster than einsum for D = 2, 3)."""
+    out = a[:, 0] * b[:, 0]
+    for k in range(1, a.shape[1]):
+        out += a[:, k] * b[:, k]
+    return out
 
 
 @dataclass
@@ -44,11 +73,20 @@ class PairGeometry:
 
 @dataclass
 class Neighbours:
-    """The pair lists at one set of fluid positions."""
+    """The pairs within the largest radius at one set of fluid positions.
+
+    ``ff_in`` / ``fb_in`` index the candidate lists (the Verlet lists of the
+    last rebuild): the PPE matrix keeps its pattern over the candidates and
+    drops the rest.  In ``fb`` the first ``n_fw`` pairs have a wall particle at
+    their boundary end, the others a dummy.
+    """
 
     ff: PairGeometry
     fb: PairGeometry
     positions: np.ndarray
+    ff_in: np.ndarray
+    fb_in: np.ndarray
+    n_fw: int
 
 
 @register_backend("numpy")
@@ -81,7 +119,7 @@ class NumpyBackend(Backend):
         self._ref_positions = None
         self._candidates = None
         self._static_wall()
-        self._ppe_pattern = None
+        self._diag_index = np.arange(self.nf + self.nw, dtype=np.int32)
 
     def _static_wall(self):
         """Wall-wall and wall-dummy pairs, once: the static part of the walls' number density and PPE rows."""
@@ -100,20 +138,19 @@ class NumpyBackend(Backend):
         both = (a < nw) & (b < nw)
         w_l = self.kernel(r[both], s.radii["laplacian"])
         nz = w_l > 0
-        self.ww_i, self.ww_j, self.ww_w = a[both][nz], b[both][nz], w_l[nz]
+        self.ww_i, self.ww_j, self.ww_w = a[both][nz].astype(np.int32), b[both][nz].astype(np.int32), w_l[nz]
 
     # ------------------------------------------------------------- neighbours
     def _rebuild(self, pos):
         tree_f = cKDTree(pos)
         ff = tree_f.query_pairs(self.r_cut, output_type="ndarray")
         fb = tree_f.sparse_distance_matrix(self.tree_b, self.r_cut, output_type="ndarray")
-        bi, bj = fb["i"].astype(np.int64), fb["j"].astype(np.int64)
+        bi, bj = fb["i"].astype(np.int32), fb["j"].astype(np.int32)
         order = np.argsort(bj >= self.nw, kind="stable")      # wall neighbours first, then dummies
         bi, bj = bi[order], bj[order]
         self.n_fw = int(np.count_nonzero(bj < self.nw))
-        self._candidates = (ff[:, 0].astype(np.int64), ff[:, 1].astype(np.int64), bi, bj)
+        self._candidates = (ff[:, 0].astype(np.int32), ff[:, 1].astype(np.int32), bi, bj)
         self._ref_positions = pos.copy()
-        self._ppe_pattern = None
         self.n_builds += 1
 
     def reference_positions(self):
@@ -127,19 +164,25 @@ class NumpyBackend(Backend):
     def neighbours(self, pos) -> Neighbours:
         """Pair geometry at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up.
 
-        The candidate lists (pairs closer than r_max + skin at the last build) are
-        not compacted: pairs beyond an operator's radius simply get W = 0, which
-        keeps the PPE matrix's sparsity pattern fixed between rebuilds.
+        The candidate lists hold the pairs closer than r_max + skin at the last
+        build; each step keeps those closer than r_max (every operator's pairs),
+        so that no operator pays for the skin.
         """
         if (self._candidates is None or self._ref_positions.shape != pos.shape
                 or np.max(np.sum((pos - self._ref_positions) ** 2, axis=1)) > (0.5 * self.s.skin) ** 2):
             self._rebuild(pos)
         ci, cj, bi, bj = self._candidates
-        rij = pos[cj] - pos[ci]
-        ff = PairGeometry(ci, cj, rij, np.sqrt(np.einsum("pd,pd->p", rij, rij)))
-        rib = self.boundary_positions[bj] - pos[bi]
-        fb = PairGeometry(bi, bj, rib, np.sqrt(np.einsum("pd,pd->p", rib, rib)))
-        return Neighbours(ff, fb, pos)
+        r2_max = self.r_max * self.r_max
+        rij = _rows(pos, cj) - _rows(pos, ci)
+        r2 = _rowdot(rij, rij)
+        ff_in = np.flatnonzero(r2 < r2_max)
+        ff = PairGeometry(ci.take(ff_in), cj.take(ff_in), _rows(rij, ff_in), np.sqrt(r2.take(ff_in)))
+        rib = _rows(self.boundary_positions, bj) - _rows(pos, bi)
+        r2 = _rowdot(rib, rib)
+        fb_in = np.flatnonzero(r2 < r2_max)
+        fb = PairGeometry(bi.take(fb_in), bj.take(fb_in), _rows(rib, fb_in), np.sqrt(r2.take(fb_in)))
+        n_fw = int(np.searchsorted(fb_in, self.n_fw))
+        return Neighbours(ff, fb, pos, ff_in, fb_in, n_fw)
 
     def _w(self, g: PairGeometry, op: str):
         re = self.s.radii[op]
@@ -147,10 +190,23 @@ class NumpyBackend(Backend):
             g.w[re] = self.kernel(g.r, re)
         return g.w[re]
 
+    def _weighted_directions(self, g: PairGeometry, op: str, power: int):
+        """Per coordinate k, the contiguous arrays (r_j - r_i)_k W / |r_ij|^power, cached per radius.
+
+        power 2 is the pair factor of the gradient and divergence models (eq. 4, 7), power 1 that of
+        the F-vector (eq. 8).  Operators then gather and scatter 1-D arrays only.
+        """
+        key = (op, power, self.s.radii[op])
+        if key not in g.w:
+            r = np.maximum(g.r, 1e-300)
+            f = self._w(g, op) / (r * r if power == 2 else r)
+            g.w[key] = [g.rij[:, k] * f for k in range(self.dim)]
+        return g.w[key]
+
     # --------------------------------------------------------------- operators
     def number_density(self, nb: Neighbours):
         """n* of fluid and wall particles, shape (Nf + Nw,): fluid pairs, fluid-boundary pairs, static wall part."""
-        nf, nw, k = self.nf, self.nw, self.n_fw
+        nf, nw, k = self.nf, self.nw, nb.n_fw
         w = self._w(nb.ff, "number_density")
         wb = self._w(nb.fb, "number_density")
         n_f = (np.bincount(nb.ff.i, w, minlength=nf) + np.bincount(nb.ff.j, w, minlength=nf)
@@ -159,62 +215,68 @@ class NumpyBackend(Backend):
         return np.concatenate([n_f, n_w])
 
     def f_vector_norm(self, nb: Neighbours):
-        """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours."""
+        """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours.
+
+        The same sums as :func:`solver.operators.f_vector`, one coordinate at a time.
+        """
         nf, d, n0 = self.nf, self.dim, self.s.n0["number_density"]
-        w = self._w(nb.ff, "number_density")
-        f = ops.f_vector(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, n0, d, nf)
-        wb = self._w(nb.fb, "number_density")
-        e = nb.fb.rij * (wb / np.maximum(nb.fb.r, 1e-300))[:, None]
-        f -= (d / n0) * ops.scatter_add(np, nb.fb.i, e, nf)
-        return np.sqrt(np.einsum("pd,pd->p", f, f))
+        e = self._weighted_directions(nb.ff, "number_density", 1)
+        eb = self._weighted_directions(nb.fb, "number_density", 1)
+        out = np.zeros(nf)
+        for k in range(d):
+            fk = (np.bincount(nb.ff.j, e[k], minlength=nf) - np.bincount(nb.ff.i, e[k], minlength=nf)
+                  - np.bincount(nb.fb.i, eb[k], minlength=nf))
+            out += fk * fk
+        return (d / n0) * np.sqrt(out)
 
     def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
         """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and minus its wall part summed.
 
-        The second value times the particle mass is the viscous force of the liquid on the tank.
+        The second value times the particle mass is the viscous force of the liquid on the tank.  The
+        sums of :func:`solver.operators.laplacian`, one velocity component at a time.
         """
         nf, d = self.nf, self.dim
-        n0, lam = self.s.n0["laplacian"], self.s.lambda0["laplacian"]
+        c = nu * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
         w = self._w(nb.ff, "laplacian")
-        a_i, a_j = ops.laplacian(np, nb.ff.i, nb.ff.j, w, vel[nb.ff.i], vel[nb.ff.j], n0, lam, d, nf, nf)
         wb = self._w(nb.fb, "laplacian")
-        a_b = ops.laplacian(np, nb.fb.i, nb.fb.j, wb, vel[nb.fb.i], np.zeros((len(wb), d)), n0, lam, d, nf)
-        return nu * (a_i + a_j + a_b), -nu * a_b.sum(axis=0)
+        acc = np.empty((nf, d))
+        wall = np.empty(d)
+        for k in range(d):
+            u = vel[:, k]
+            diff = (u.take(nb.ff.j) - u.take(nb.ff.i)) * w
+            diff_b = u.take(nb.fb.i) * wb           # walls at rest: (0 - u_i) W, with the sign below
+            acc[:, k] = c * (np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf)
+                             - np.bincount(nb.fb.i, diff_b, minlength=nf))
+            wall[k] = c * diff_b.sum()
+        return acc, wall
 
     def divergence(self, nb: Neighbours, vel):
         """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0).
 
-        Dummy particles carry no PPE unknown and take no part in the divergence.
+        Dummy particles carry no PPE unknown and take no part in the divergence.  The pair terms of
+        :func:`solver.operators.velocity_divergence`, one velocity component at a time.
         """
-        nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], self.n_fw
-        w = self._w(nb.ff, "gradient")
-        t = ops.velocity_divergence(np, nb.ff.i, nb.ff.j, nb.ff.rij, nb.ff.r, w, vel[nb.ff.j] - vel[nb.ff.i], n0, d)
-        div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
+        nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], nb.n_fw
+        e = self._weighted_directions(nb.ff, "gradient", 2)
+        eb = self._weighted_directions(nb.fb, "gradient", 2)
         fi, fj = nb.fb.i[:k], nb.fb.j[:k]
-        wb = self._w(nb.fb, "gradient")[:k]
-        tb = ops.velocity_divergence(np, fi, fj, nb.fb.rij[:k], nb.fb.r[:k], wb, -vel[fi], n0, d)
+        t = np.zeros(len(nb.ff.i))
+        tb = np.zeros(k)
+        for c in range(d):
+            u = vel[:, c]
+            t += (u.take(nb.ff.j) - u.take(nb.ff.i)) * e[c]
+            tb -= u.take(fi) * eb[c][:k]
+        t *= d / n0
+        tb *= d / n0
+        div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
         div_f += np.bincount(fi, tb, minlength=nf)
         div_w = np.bincount(fj, tb, minlength=nw)
         return np.concatenate([div_f, div_w])
 
     def fluid_wall_contact(self, nb: Neighbours):
         """Whether each wall particle has a fluid particle within the Laplacian radius, shape (Nw,)."""
-        k = self.n_fw
+        k = nb.n_fw
         return np.bincount(nb.fb.j[:k], self._w(nb.fb, "laplacian")[:k], minlength=self.nw) > 0
-
-    def _pattern(self, nb: Neighbours):
-        """The PPE matrix's CSR pattern over the candidate pairs, fixed until the next rebuild."""
-        if self._ppe_pattern is None:
-            nf, nw, k = self.nf, self.nw, self.n_fw
-            size = nf + nw
-            i = np.concatenate([nb.ff.i, nb.fb.i[:k], self.ww_i + nf])
-            j = np.concatenate([nb.ff.j, nb.fb.j[:k] + nf, self.ww_j + nf])
-            rows = np.concatenate([i, j, np.arange(size)])
-            cols = np.concatenate([j, i, np.arange(size)])
-            order = np.lexsort((cols, rows))
-            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=size))])
-            self._ppe_pattern = (i, j, order, cols[order].astype(np.int32), indptr.astype(np.int32))
-        return self._ppe_pattern
 
     def ppe_matrix(self, nb: Neighbours, keep):
         """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
@@ -223,19 +285,24 @@ class NumpyBackend(Backend):
         identity rows with zero off-diagonals, so A stays symmetric positive
         definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
         (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij,
-        c = 2D / (n0 lambda0).
+        c = 2D / (n0 lambda0).  Only non-zero entries are stored: each row holds
+        its diagonal, then its pairs in pair-list order (columns unsorted).
         """
-        nf, nw, k = self.nf, self.nw, self.n_fw
+        nf, nw, k = self.nf, self.nw, nb.n_fw
         size = nf + nw
         c = 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
-        i, j, order, indices, indptr = self._pattern(nb)
+        i = np.concatenate([nb.ff.i, nb.fb.i[:k], self.ww_i + nf])
+        j = np.concatenate([nb.ff.j, nb.fb.j[:k] + nf, self.ww_j + nf])
         w = np.concatenate([self._w(nb.ff, "laplacian"), self._w(nb.fb, "laplacian")[:k], self.ww_w])
         keep = np.asarray(keep, bool)
         diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
         diag = np.where(keep, diag, 1.0)
-        off = (-c) * w * (keep[i] & keep[j])
-        data = np.concatenate([off, off, diag])[order]
-        return sp.csr_matrix((data, indices, indptr), shape=(size, size)), diag
+        stored = np.flatnonzero(keep.take(i) & keep.take(j) & (w > 0.0))
+        i, j, off = i.take(stored), j.take(stored), (-c) * w.take(stored)
+        rows = np.concatenate([self._diag_index, i, j])
+        cols = np.concatenate([self._diag_index, j, i])
+        data = np.concatenate([diag, off, off])
+        return _csr(size, rows, cols, data), diag
 
     def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
         """Jacobi-preconditioned conjugate gradients; returns (x, iterations, relative residual).
@@ -248,7 +315,7 @@ class NumpyBackend(Backend):
             return jacobi_pcg(np, lambda v: a @ v, b, x0, diag, tol, maxiter)
         n = a.shape[0]
         indptr, indices, data = a.indptr, a.indices, a.data
-        dot = np.dot
+        dot, axpy = _ddot, _daxpy
         bnorm = float(np.sqrt(dot(b, b)))
         if bnorm == 0.0:
             return np.zeros_like(b), 0, 0.0
@@ -260,25 +327,22 @@ class NumpyBackend(Backend):
         r -= ap
         z = inv * r
         p = z.copy()
-        rz = float(dot(r, z))
+        rz = dot(r, z)
         stop = (tol * bnorm) ** 2
-        rr = float(dot(r, r))
+        rr = dot(r, r)
         k = 0
-        tmp = np.empty(n)
         while rr > stop and k < maxiter:
             ap.fill(0.0)
             _csr_matvec(n, n, indptr, indices, data, p, ap)
-            alpha = rz / float(dot(p, ap))
-            np.multiply(p, alpha, out=tmp)
-            x += tmp
-            np.multiply(ap, alpha, out=tmp)
-            r -= tmp
-            rr = float(dot(r, r))
+            alpha = rz / dot(p, ap)
+            axpy(p, x, a=alpha)
+            axpy(ap, r, a=-alpha)
+            rr = dot(r, r)
             k += 1
             if rr <= stop:
                 break
             np.multiply(inv, r, out=z)
-            rz_new = float(dot(r, z))
+            rz_new = dot(r, z)
             p *= rz_new / rz
             p += z
             rz = rz_new
@@ -300,25 +364,27 @@ class NumpyBackend(Backend):
         of P n over the wetted wall).
         """
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
-        w = self._w(nb.ff, "gradient")
-        wb = self._w(nb.fb, "gradient")
+        i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
+        e = self._weighted_directions(nb.ff, "gradient", 2)
+        eb = self._weighted_directions(nb.fb, "gradient", 2)
         p_b = np.concatenate([p_fw[nf:], p_dummy])
+        p_i, p_j, p_bi, p_bj = p_fw.take(i), p_fw.take(j), p_fw.take(bi), p_b.take(bj)
         if model == "symmetric":
-            t = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] + p_fw[nb.ff.j], n0, d)
-            g = ops.scatter_add(np, nb.ff.i, t, nf) - ops.scatter_add(np, nb.ff.j, t, nf)
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
+            s_i = s_j = p_i + p_j
+            s_b = p_bi + p_bj
         else:
-            p_min = ops.neighbourhood_min(np, p_fw[:nf], nb.ff.i, nb.ff.j, w > 0, p_fw[nb.ff.j], p_fw[nb.ff.i],
-                                          nb.fb.i, wb > 0, p_b[nb.fb.j])
-            t_i = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.j] - p_min[nb.ff.i], n0, d)
-            t_j = ops.pressure_gradient_pair(np, nb.ff.rij, nb.ff.r, w, p_fw[nb.ff.i] - p_min[nb.ff.j], n0, d)
-            g = ops.scatter_add(np, nb.ff.i, t_i, nf) - ops.scatter_add(np, nb.ff.j, t_j, nf)
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_b[nb.fb.j] - p_min[nb.fb.i], n0, d)
-        g += ops.scatter_add(np, nb.fb.i, tb, nf)
-        if model != "symmetric":
-            # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
-            tb = ops.pressure_gradient_pair(np, nb.fb.rij, nb.fb.r, wb, p_fw[nb.fb.i] + p_b[nb.fb.j], n0, d)
-        return g, tb.sum(axis=0)
+            w, wb = self._w(nb.ff, "gradient"), self._w(nb.fb, "gradient")
+            p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_j, p_i, bi, wb > 0, p_bj)
+            s_i, s_j, s_b = p_j - p_min.take(i), p_i - p_min.take(j), p_bj - p_min.take(bi)
+        g = np.empty((nf, d))
+        wall = np.empty(d)
+        # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
+        s_wall = p_bi + p_bj
+        for k in range(d):
+            g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
+                       + np.bincount(bi, s_b * eb[k], minlength=nf))
+            wall[k] = np.dot(s_wall, eb[k])
+        return (d / n0) * g, (d / n0) * wall
 
     def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
         """Velocity change of the collision model (Lee et al. 2011) for pairs closer than ``distance`` [m].
@@ -335,7 +401,7 @@ class NumpyBackend(Backend):
         m = g.r < distance
         if m.any():
             i, j, e = g.i[m], g.j[m], g.rij[m] / g.r[m, None]
-            vn = np.einsum("pd,pd->p", vel[j] - vel[i], e)
+            vn = _rowdot(_rows(vel, j) - _rows(vel, i), e)
             hit = vn < 0
             imp = (0.5 * (1.0 + restitution) * vn * hit)[:, None] * e
             dv += ops.scatter_add(np, i, imp, nf) - ops.scatter_add(np, j, imp, nf)
@@ -343,7 +409,7 @@ class NumpyBackend(Backend):
         m = g.r < distance
         if m.any():
             i, e = g.i[m], g.rij[m] / g.r[m, None]
-            vn = -np.einsum("pd,pd->p", vel[i], e)
+            vn = -_rowdot(_rows(vel, i), e)
             imp = ((1.0 + restitution) * vn * (vn < 0))[:, None] * e
             dv += ops.scatter_add(np, i, imp, nf)
             wall_impulse = -imp.sum(axis=0)
