@@ -38,6 +38,7 @@ import os
 import platform
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -135,6 +136,8 @@ def main(argv=None) -> int:
     ap.add_argument("--wall-clearance", type=float, default=0.0)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--docs", default=str(ROOT / "docs"))
+    ap.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                    help="override a configuration key in every case (a TOML value), e.g. numerics.boundary_model='\"density_only\"'")
     args = ap.parse_args(argv)
     q = args.quick
     wc = args.wall_clearance
@@ -148,6 +151,10 @@ def main(argv=None) -> int:
         tab = base_table(sp, dt, n_periods / f, clearance, excitation={"amplitude": amp, "frequency": f},
                          tank={"fill": fill})
         tab["output"]["interval"] = max(0.01, dt)
+        for item in args.set:
+            key, _, value = item.partition("=")
+            table, _, leaf = key.partition(".")
+            tab.setdefault(table, {})[leaf] = tomllib.loads(f"v = {value}")["v"]
         cases.append((name, tab))
 
     add("resonance", n_periods=periods_long)
@@ -170,7 +177,8 @@ def main(argv=None) -> int:
         if name in ("resonance", "amplitude_x3", "wall_clearance_0") and "force" in a:
             traces[name] = (t, a["force"][:, 1])
     result = {"benchmark": "stress", "mode": "quick" if q else "full", "host": tag, "machine": platform.platform(),
-              "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": wc, "cases": rows}
+              "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": wc, "overrides": args.set,
+              "cases": rows}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"stress-{tag}.json"
