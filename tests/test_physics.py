@@ -96,6 +96,28 @@ def _fitted_frequency(t, x, f_guess):
     return p[2], p[1]
 
 
+JITTERS = (0.2, 0.25, 0.3)
+
+
+def _free_decays(tank, tilt, f_theory):
+    """Free decay from three disordered starts: f1 from the centre of mass and from the wall gauges.
+
+    The liquid's centre of mass is the cleanest signal of the first mode; the wall elevation (volume
+    gauges at 0.85 of the half width, antisymmetric part) is the one an experiment would read.
+    """
+    found, found_gauge = [], []
+    for jitter in JITTERS:
+        centre = []
+        sim, a = run_case(tank, excitation={"initial_tilt": tilt},
+                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "initial_jitter": jitter},
+                          on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
+        found.append(_fitted_frequency(a["time"][1:], np.array(centre), f_theory)[0])
+        wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])
+        found_gauge.append(_fitted_frequency(a["time"], wall_elevation, f_theory)[0])
+        assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01, "volume conserved within 1 %"
+    return np.array(found) / f_theory - 1, np.array(found_gauge) / f_theory - 1
+
+
 @pytest.mark.slow
 def test_free_decay_cylinder_first_mode():
     """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m), within 3 %.
@@ -106,23 +128,10 @@ def test_free_decay_cylinder_first_mode():
     mean by the 3 % asked and each start by 5 %.
     """
     f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
-    found, found_gauge = [], []
-    for jitter in (0.2, 0.25, 0.3):
-        centre = []
-        sim, a = run_case(CYLINDER, excitation={"initial_tilt": 0.15},
-                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "initial_jitter": jitter},
-                          on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
-        # the liquid's centre of mass: the cleanest signal of the first mode
-        found.append(_fitted_frequency(a["time"][1:], np.array(centre), f_theory)[0])
-        # the wall elevation (volume gauges at 0.85 of the half width), the antisymmetric (first) mode
-        wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])
-        found_gauge.append(_fitted_frequency(a["time"], wall_elevation, f_theory)[0])
-        assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01
-    errors = np.array(found) / f_theory - 1
+    errors, gauge_errors = _free_decays(CYLINDER, 0.15, f_theory)
     assert abs(errors.mean()) < 0.03, f"f1 errors {np.round(100 * errors, 2)} %"
     assert np.all(np.abs(errors) < 0.05), f"f1 errors {np.round(100 * errors, 2)} %"
     # the gauges move in steps of the strip (one particle = 1/2 l0 of elevation): 5 % on the mean
-    gauge_errors = np.array(found_gauge) / f_theory - 1
     assert abs(gauge_errors.mean()) < 0.05, f"f1 from the wall gauges: errors {np.round(100 * gauge_errors, 2)} %"
 
 
@@ -136,14 +145,7 @@ def test_free_decay_box_first_mode():
     tank = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
     k, h = math.pi / 0.4, 0.2
     f_theory = math.sqrt(G * k * math.tanh(k * h)) / (2 * math.pi)
-    found = []
-    for jitter in (0.2, 0.25, 0.3):
-        centre = []
-        sim, a = run_case(tank, excitation={"initial_tilt": 0.1},
-                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "initial_jitter": jitter},
-                          on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
-        found.append(_fitted_frequency(a["time"][1:], np.array(centre), f_theory)[0])
-    errors = np.array(found) / f_theory - 1
+    errors, _ = _free_decays(tank, 0.1, f_theory)
     assert abs(errors.mean()) < BOX_TOLERANCE, f"f1 errors {np.round(100 * errors, 1)} %"
     assert np.all(np.abs(errors) < 2 * BOX_TOLERANCE), f"f1 errors {np.round(100 * errors, 1)} %"
 
