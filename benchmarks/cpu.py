@@ -21,10 +21,15 @@ import platform
 import socket
 import statistics
 import subprocess
+import sys
 import time
 from pathlib import Path
 
-from solver import Simulation, config_from_dict, make_backend
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
+    sys.path.insert(0, str(ROOT))
+
+from solver import Simulation, config_from_dict, make_backend  # noqa: E402
 
 PHASES = {"neighbours": ("neighbours",), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
           "ppe_assembly": ("divergence", "ppe_matrix"), "cg": ("pcg",),

@@ -22,12 +22,17 @@ import math
 import platform
 import socket
 import subprocess
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import curve_fit
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
+    sys.path.insert(0, str(ROOT))
 
 G = 9.81
 CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
