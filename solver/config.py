@@ -140,7 +140,9 @@ class NumericsConfig:
     cg_maxiter: int = _f(2000, "-", "Most CG iterations per step.", check=positive)
     neighbour_skin: float = _f(0.4, "l0", "Verlet skin: neighbour candidates are rebuilt after a displacement of half this.",
                                check=non_negative)
-    precision: str = _f("float64", "-", "Floating point precision: float64, float32, or mixed (float32 particles, float64 CG).",
+    precision: str = _f("float64", "-", "Floating point precision of the CuPy backend: float64, float32, or mixed (float32 "
+                        "particles, float64 CG).  The NumPy backend, the reference, computes mixed in float64 and "
+                        "float32 with float32 positions but a float64 PPE solve.",
                         choices=("float64", "float32", "mixed"))
     stop_when_periodic: bool = _f(False, "-", "End the case once the per-period force peaks settle (sweep framework).")
     periodic_tolerance: float = _f(0.03, "-", "stop_when_periodic: relative spread of the last periodic_periods peaks.",
