@@ -12,6 +12,7 @@ Backends register by name in :data:`BACKENDS`; :func:`make_backend` picks one
 
 from __future__ import annotations
 
+import functools
 import sys
 from dataclasses import dataclass
 
@@ -93,12 +94,54 @@ def gpu_available() -> tuple[bool, str]:
     return True, "ok"
 
 
+# how far the CuPy backend may be from NumPy after the self-check's steps: rounding is ~1e-15 here
+SELF_CHECK_TOLERANCE = 1e-6
+
+
+@functools.lru_cache(maxsize=None)
+def cupy_self_check(device: int | None = None) -> tuple[bool, str]:
+    """(passed, reason): a tiny 2D and 3D tank stepped on CuPy and on NumPy (the spec) must agree.
+
+    Guards ``auto``: a GPU whose CuPy backend fails to build or disagrees with NumPy is not used
+    (the kernels compile once per process and configuration, so this costs a few seconds, once).
+    Positions must agree to SELF_CHECK_TOLERANCE l0 and the wall force to SELF_CHECK_TOLERANCE of
+    its size after five steps.
+    """
+    from .config import config_from_dict
+    from .simulation import Simulation
+
+    try:
+        for dim in (2, 3):
+            size = {"length": 0.08, "width": 0.05, "height": 0.06, "fill": 0.5}
+            cfg = config_from_dict({"tank": {"shape": "box", **size}, "excitation": {"amplitude": 0.01, "frequency": 2.0},
+                                    "numerics": {"dimension": dim, "spacing": 0.01, "t_end": 1.0, "settle_time": 0.0}})
+            ref, gpu = Simulation(cfg, make_backend("numpy")), Simulation(cfg, make_backend("cupy", device=device))
+            for _ in range(5):
+                f_ref, f_gpu = ref.step()["force"], gpu.step()["force"]
+            d_pos = float(np.max(np.abs(ref.pos - gpu.backend.to_host(gpu.pos))))
+            d_force = float(np.max(np.abs(np.asarray(f_ref) - gpu.backend.to_host(f_gpu))))
+            scale = float(np.max(np.abs(f_ref))) or 1.0
+            if not (d_pos <= SELF_CHECK_TOLERANCE * cfg.numerics.spacing and d_force <= SELF_CHECK_TOLERANCE * scale):
+                return False, (f"{dim}D check: positions differ by {d_pos:.3g} m and the wall force by {d_force:.3g} N "
+                               "from NumPy after 5 steps")
+    except Exception as exc:  # a compile error, a launch failure, a missing package
+        return False, f"{type(exc).__name__}: {exc}"
+    return True, "ok"
+
+
 def make_backend(name: str = "auto", *, device: int | None = None, quiet: bool = False) -> Backend:
-    """Build the backend called ``name`` (numpy, cupy or auto)."""
+    """Build the backend called ``name`` (numpy, cupy or auto).
+
+    ``auto`` takes CuPy when a GPU is usable and the CuPy backend passes :func:`cupy_self_check`,
+    otherwise NumPy (saying why unless ``quiet``).
+    """
     from . import backend_numpy  # noqa: F401  (registers 'numpy')
 
     if name == "auto":
         ok, why = gpu_available()
+        if ok:
+            ok, check = cupy_self_check(device)
+            why = why if ok else f"the CuPy backend failed its self-check against NumPy ({check})"
         if ok:
             name = "cupy"
         else:

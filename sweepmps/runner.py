@@ -382,7 +382,14 @@ def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
     try:
         name, device = pick_device(backend, comm.local_rank)
         from solver import make_backend
+        from solver.backend import cupy_self_check
 
+        if backend == "auto" and name == "cupy":
+            passed, why = cupy_self_check(device)
+            if not passed:   # never run a sweep on a GPU backend that disagrees with the NumPy reference
+                print(f"sweepmps: rank {comm.rank}: the CuPy backend failed its self-check against NumPy ({why}); "
+                      "running on NumPy (tests/test_gpu_backend.py says more)", file=stream)
+                name, device = "numpy", None
         make_backend(name, device=device, quiet=True)
     except (RuntimeError, ValueError, ImportError) as exc:
         problem = f"--backend {backend}: {exc}" if not str(exc).startswith("--backend") else str(exc)
