@@ -273,6 +273,20 @@ def precision_rows(make_sim, state, n, f64_forces, cap_s):
     return rows
 
 
+def profile_cg_precisions(row, gs, args, bw, make_sim, state, reference_forces, res):
+    """The phases and the CG floor at the current state, then the reduced precisions against float64."""
+    row["profile"], pcg_args = profile(gs, args.profile_steps, args.cap / 2)
+    if pcg_args is not None:
+        try:
+            row["cg"] = cg_part(gs.backend, pcg_args, bw)
+        except Exception as exc:
+            row["cg"] = {"error": f"{type(exc).__name__}: {exc}"}
+    write(res, args)
+    n = min(args.precision_steps, len(reference_forces))
+    row["precisions"] = precision_rows(make_sim, state, n, reference_forces[:n], args.cap / 2)
+    write(res, args)
+
+
 def case_2d(args, res, bw):
     from solver.backend import make_backend
     from solver.backend_numpy import NumpyBackend
@@ -322,16 +336,7 @@ def case_2d(args, res, bw):
     write(res, args)
     # the sloshing state again: phases, CG, precisions
     gs.load_state(state)
-    row["profile"], pcg_args = profile(gs, args.profile_steps, args.cap / 2)
-    if pcg_args is not None:
-        try:
-            row["cg"] = cg_part(gs.backend, pcg_args, bw)
-        except Exception as exc:
-            row["cg"] = {"error": f"{type(exc).__name__}: {exc}"}
-    write(res, args)
-    n = min(args.precision_steps, done_g)
-    row["precisions"] = precision_rows(make_sim, state, n, f_g[:n], args.cap / 2)
-    write(res, args)
+    profile_cg_precisions(row, gs, args, bw, make_sim, state, f_g[:done_g], res)
 
 
 def case_3d(args, res, bw):
@@ -391,16 +396,7 @@ def case_3d(args, res, bw):
     print(f"3D CuPy at t = {row['from_t']} s: {row['cupy']['ms_per_step']:.2f} ms/step, "
           f"CG {row['cupy']['cg_iterations']:.1f} it/step", flush=True)
     write(res, args)
-    row["profile"], pcg_args = profile(gs, args.profile_steps, args.cap / 2)
-    if pcg_args is not None:
-        try:
-            row["cg"] = cg_part(gs.backend, pcg_args, bw)
-        except Exception as exc:
-            row["cg"] = {"error": f"{type(exc).__name__}: {exc}"}
-    write(res, args)
-    n = min(args.precision_steps, done)
-    row["precisions"] = precision_rows(make_sim, state, n, host_forces(f_g[:n]), args.cap / 2)
-    write(res, args)
+    profile_cg_precisions(row, gs, args, bw, make_sim, state, host_forces(f_g[:done]), res)
 
 
 def card_slug(name):
