@@ -75,17 +75,13 @@ class PairGeometry:
 class Neighbours:
     """The pairs within the largest radius at one set of fluid positions.
 
-    ``ff_in`` / ``fb_in`` index the candidate lists (the Verlet lists of the
-    last rebuild): the PPE matrix keeps its pattern over the candidates and
-    drops the rest.  In ``fb`` the first ``n_fw`` pairs have a wall particle at
-    their boundary end, the others a dummy.
+    In ``fb`` the first ``n_fw`` pairs have a wall particle at their boundary
+    end, the others a dummy.
     """
 
     ff: PairGeometry
     fb: PairGeometry
     positions: np.ndarray
-    ff_in: np.ndarray
-    fb_in: np.ndarray
     n_fw: int
 
 
@@ -182,7 +178,7 @@ class NumpyBackend(Backend):
         fb_in = np.flatnonzero(r2 < r2_max)
         fb = PairGeometry(bi.take(fb_in), bj.take(fb_in), _rows(rib, fb_in), np.sqrt(r2.take(fb_in)))
         n_fw = int(np.searchsorted(fb_in, self.n_fw))
-        return Neighbours(ff, fb, pos, ff_in, fb_in, n_fw)
+        return Neighbours(ff, fb, pos, n_fw)
 
     def _w(self, g: PairGeometry, op: str):
         re = self.s.radii[op]
@@ -369,17 +365,17 @@ class NumpyBackend(Backend):
         eb = self._weighted_directions(nb.fb, "gradient", 2)
         p_b = np.concatenate([p_fw[nf:], p_dummy])
         p_i, p_j, p_bi, p_bj = p_fw.take(i), p_fw.take(j), p_fw.take(bi), p_b.take(bj)
+        # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
+        s_wall = p_bi + p_bj
         if model == "symmetric":
             s_i = s_j = p_i + p_j
-            s_b = p_bi + p_bj
+            s_b = s_wall
         else:
             w, wb = self._w(nb.ff, "gradient"), self._w(nb.fb, "gradient")
             p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_j, p_i, bi, wb > 0, p_bj)
             s_i, s_j, s_b = p_j - p_min.take(i), p_i - p_min.take(j), p_bj - p_min.take(bi)
         g = np.empty((nf, d))
         wall = np.empty(d)
-        # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
-        s_wall = p_bi + p_bj
         for k in range(d):
             g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
                        + np.bincount(bi, s_b * eb[k], minlength=nf))

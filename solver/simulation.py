@@ -125,7 +125,8 @@ class Simulation:
         self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * 2 * size)
         self._probe_setup(walls)
         self.last = {}
-        self.settled = False
+        self.settled = False     # the settling phase has run (it runs once, before t = 0)
+        self.settling = False    # inside it: gravity alone, no tank motion
 
     # ------------------------------------------------------------------ helpers
     def _probe_setup(self, walls):
@@ -180,7 +181,7 @@ class Simulation:
 
     def body_acceleration(self, t: float) -> np.ndarray:
         """g - a_tank(t) [m/s^2] in the tank's frame, shape (D,)."""
-        if getattr(self, "settling", False):
+        if self.settling:
             b = np.zeros(self.dim)
             b[self.dim - 1] = -self.g
             return b
@@ -323,6 +324,7 @@ class Simulation:
         self.pos, self.vel = be.asarray(s["positions"]), be.asarray(s["velocities"])
         self.pressure, self.pressure_dummy = be.asarray(s["pressure"]), be.asarray(s["pressure_dummy"])
         be.restore_neighbours(be.asarray(s["neighbour_reference"]))
+        self.settled = True   # a saved state is past the settling phase
 
     def snapshot(self) -> dict:
         """Host arrays of one particle snapshot: fluid and wall positions, velocities, pressure and type."""
