@@ -1,5 +1,7 @@
 """The MPS operators against their definitions: kernel, lattice constants, Laplacian, PPE matrix."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
@@ -126,23 +128,24 @@ def test_pcg_matches_direct_solve():
     np.testing.assert_allclose(x, spla.spsolve(a.tocsc(), b), rtol=1e-9)
 
 
-def _lattice_pairs(dim, l0, re, n_side):
-    p = _jittered_cloud(dim, l0, np.random.default_rng(), n_side=n_side, jitter=0.0)
+def _lattice(dim, n_side=None, l0=0.01, re=0.021):
+    """Pairs of a perfect lattice block (tian_wan kernel), its lattice constants, and its central particles."""
+    p = _jittered_cloud(dim, l0, np.random.default_rng(), n_side=n_side or (9 if dim == 2 else 7), jitter=0.0)
     pairs = cKDTree(p).query_pairs(re, output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     rij = p[j] - p[i]
     r = np.linalg.norm(rij, axis=1)
+    n0, _, f0 = ops.lattice_constants("tian_wan", re, l0, dim)
     centre = np.all(np.abs(p - p.mean(axis=0)) < 1.5 * l0, axis=1)
-    return p, i, j, rij, r, KERNELS["tian_wan"](r, re), centre
+    return SimpleNamespace(p=p, i=i, j=j, rij=rij, r=r, w=KERNELS["tian_wan"](r, re), centre=centre, n0=n0, f0=f0, l0=l0)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_min_pressure_gradient_of_linear_field(dim):
     """Koshizuka's (P_j - P^_i) gradient is exact for a linear field on the lattice, whatever its offset."""
     rng = np.random.default_rng()
-    l0, re = 0.01, 0.021
-    n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
-    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9 if dim == 2 else 7)
+    lat = _lattice(dim)
+    p, i, j, rij, r, w, centre, n0 = lat.p, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.centre, lat.n0
     g = rng.normal(size=dim) * 1e3
     pres = rng.uniform(0, 1e4) + p @ g
     inside = w > 0
@@ -159,9 +162,8 @@ def test_min_pressure_gradient_of_linear_field(dim):
 def test_divergence_of_linear_velocity_field(dim):
     """The MPS divergence D/n0 sum (u_j - u_i).r_ij/r^2 W gives trace(grad u) on the lattice."""
     rng = np.random.default_rng()
-    l0, re = 0.01, 0.021
-    n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
-    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9 if dim == 2 else 7)
+    lat = _lattice(dim)
+    p, i, j, rij, r, w, centre, n0 = lat.p, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.centre, lat.n0
     grad_u = rng.normal(size=(dim, dim))
     u = p @ grad_u.T + rng.normal(size=dim)
     t = ops.velocity_divergence(np, i, j, rij, r, w, u[j] - u[i], n0, dim)
@@ -170,11 +172,127 @@ def test_divergence_of_linear_velocity_field(dim):
 
 
 def test_f_vector_vanishes_inside_and_matches_f0_on_a_flat_surface():
-    l0, re, dim = 0.01, 0.021, 2
-    n0, _, f0 = ops.lattice_constants("tian_wan", re, l0, dim)
-    p, i, j, rij, r, w, centre = _lattice_pairs(dim, l0, re, 9)
+    dim = 2
+    lat = _lattice(dim)
+    p, i, j, rij, r, w, centre, n0, f0, l0 = lat.p, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.centre, lat.n0, lat.f0, lat.l0
     f = ops.f_vector(np, i, j, rij, r, w, n0, dim, len(p))
     np.testing.assert_allclose(f[centre], 0, atol=1e-12)
     top = np.isclose(p[:, 1], p[:, 1].max()) & (np.abs(p[:, 0] - p[:, 0].mean()) < 1.5 * l0)
     np.testing.assert_allclose(np.linalg.norm(f[top], axis=1), f0, rtol=1e-12)
     assert np.all(f[top][:, 1] > 0), "F points out of the liquid"
+
+
+def _disordered_scene(dim, rng):
+    """A small tank after a short forced run (disordered particles), fresh random velocities and pressures."""
+    tank = {"shape": "box", "length": 0.16, "width": 0.1, "height": 0.12, "fill": 0.6}
+    cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.01, "frequency": 2.0},
+                            "numerics": {"dimension": dim, "spacing": 0.02 if dim == 3 else 0.01, "dt": 1e-3,
+                                         "t_end": 0.05}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    sim.run()
+    be = sim.backend
+    vel = rng.normal(size=sim.pos.shape)
+    p_fw = rng.uniform(0, 2000, sim.nf + sim.nw)
+    p_dummy = rng.uniform(0, 2000, sim.nd)
+    return sim, be, np.array(sim.pos), vel, p_fw, p_dummy
+
+
+def _reference_pairs(be, pos):
+    """Every fluid-fluid and fluid-boundary pair within the largest radius, by a fresh k-d tree search."""
+    ff = cKDTree(pos).query_pairs(be.r_max, output_type="ndarray")
+    i, j = ff[:, 0], ff[:, 1]
+    fb = cKDTree(pos).sparse_distance_matrix(cKDTree(be.boundary_positions), be.r_max, output_type="ndarray")
+    bi, bj = fb["i"].astype(int), fb["j"].astype(int)
+    rij, rib = pos[j] - pos[i], be.boundary_positions[bj] - pos[bi]
+    return i, j, rij, np.linalg.norm(rij, axis=1), bi, bj, rib, np.linalg.norm(rib, axis=1)
+
+
+def _close(a, b):
+    np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_numpy_backend_operators_match_the_pair_functions(dim):
+    """NumpyBackend (per-coordinate sums over its Verlet lists) against solver.operators over fresh pair lists."""
+    rng = np.random.default_rng()
+    sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nf, nw, d = sim.nf, sim.nw, dim
+    nb = be.neighbours(pos)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    assert len(nb.ff.i) == len(i) and len(nb.fb.i) == len(bi), "the backend keeps exactly the pairs within r_max"
+    kern, s = be.kernel, be.s
+    wall = bj < nw
+    # number density (fluid and wall rows)
+    re = s.radii["number_density"]
+    w, wb = kern(r, re), kern(rb, re)
+    n_ref = np.concatenate([ops.particle_number_density(np, i, j, w, nf) + ops.scatter_add(np, bi, wb, nf),
+                            be.wall_static_density + ops.scatter_add(np, bj[wall], wb[wall], nw)])
+    _close(be.number_density(nb), n_ref)
+    # F-vector (eq. 8): fluid pairs and the boundary neighbours
+    n0 = s.n0["number_density"]
+    f = ops.f_vector(np, i, j, rij, r, w, n0, d, nf)
+    f -= (d / n0) * ops.scatter_add(np, bi, rib * (wb / rb)[:, None], nf)
+    _close(be.f_vector_norm(nb), np.linalg.norm(f, axis=1))
+    # viscosity (eq. 5), walls at rest, and its wall part
+    re = s.radii["laplacian"]
+    w, wb = kern(r, re), kern(rb, re)
+    nu = 1e-6
+    a_i, a_j = ops.laplacian(np, i, j, w, vel[i], vel[j], s.n0["laplacian"], s.lambda0["laplacian"], d, nf, nf)
+    a_b = ops.laplacian(np, bi, bj, wb, vel[bi], np.zeros((len(bi), d)), s.n0["laplacian"], s.lambda0["laplacian"], d,
+                        nf)
+    acc, acc_wall = be.viscous_acceleration(nb, vel, nu)
+    _close(acc, nu * (a_i + a_j + a_b))
+    _close(acc_wall, -nu * a_b.sum(axis=0))
+    # divergence of fluid and wall rows
+    re, n0 = s.radii["gradient"], s.n0["gradient"]
+    w, wb = kern(r, re), kern(rb, re)
+    t = ops.velocity_divergence(np, i, j, rij, r, w, vel[j] - vel[i], n0, d)
+    tb = ops.velocity_divergence(np, bi[wall], bj[wall], rib[wall], rb[wall], wb[wall], -vel[bi[wall]], n0, d)
+    div_ref = np.concatenate([ops.scatter_add(np, i, t, nf) + ops.scatter_add(np, j, t, nf)
+                              + ops.scatter_add(np, bi[wall], tb, nf), ops.scatter_add(np, bj[wall], tb, nw)])
+    _close(be.divergence(nb, vel), div_ref)
+    # pressure gradient, both models, and the eq. 4 wall reaction that is the force on the tank
+    p_b = np.concatenate([p_fw[nf:], p_dummy])
+    wall_ref = ops.pressure_gradient_pair(np, rib, rb, wb, p_fw[bi] + p_b[bj], n0, d).sum(axis=0)
+    t = ops.pressure_gradient_pair(np, rij, r, w, p_fw[i] + p_fw[j], n0, d)
+    g_ref = (ops.scatter_add(np, i, t, nf) - ops.scatter_add(np, j, t, nf)
+             + ops.scatter_add(np, bi, ops.pressure_gradient_pair(np, rib, rb, wb, p_fw[bi] + p_b[bj], n0, d), nf))
+    g, g_wall = be.pressure_gradient(nb, p_fw, p_dummy, "symmetric")
+    _close(g, g_ref)
+    _close(g_wall, wall_ref)
+    p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_fw[j], p_fw[i], bi, wb > 0, p_b[bj])
+    t_i = ops.pressure_gradient_pair(np, rij, r, w, p_fw[j] - p_min[i], n0, d)
+    t_j = ops.pressure_gradient_pair(np, rij, r, w, p_fw[i] - p_min[j], n0, d)
+    g_ref = (ops.scatter_add(np, i, t_i, nf) - ops.scatter_add(np, j, t_j, nf)
+             + ops.scatter_add(np, bi, ops.pressure_gradient_pair(np, rib, rb, wb, p_b[bj] - p_min[bi], n0, d), nf))
+    g, g_wall = be.pressure_gradient(nb, p_fw, p_dummy, "min_pressure")
+    _close(g, g_ref)
+    _close(g_wall, wall_ref)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_numpy_ppe_matrix_matches_its_definition(dim):
+    """The CSR matrix of non-zeros against a dense A built entry by entry from eq. 5 (with wall-wall pairs)."""
+    rng = np.random.default_rng()
+    sim, be, pos, _, _, _ = _disordered_scene(dim, rng)
+    nf, nw = sim.nf, sim.nw
+    size = nf + nw
+    keep = rng.random(size) < 0.8
+    a, diag = be.ppe_matrix(be.neighbours(pos), keep)
+    everything = np.concatenate([pos, be.boundary_positions[:nw]])   # fluid and wall unknowns
+    pairs = cKDTree(everything).query_pairs(be.s.radii["laplacian"], output_type="ndarray")
+    r = np.linalg.norm(everything[pairs[:, 1]] - everything[pairs[:, 0]], axis=1)
+    w = be.kernel(r, be.s.radii["laplacian"])
+    c = 2.0 * dim / (be.s.n0["laplacian"] * be.s.lambda0["laplacian"])
+    dense = np.zeros((size, size))
+    for (p, q), wpq in zip(pairs, w):
+        dense[p, p] += c * wpq
+        dense[q, q] += c * wpq
+        if keep[p] and keep[q]:
+            dense[p, q] = dense[q, p] = -c * wpq
+    dense[~keep, :] = 0.0
+    dense[:, ~keep] = 0.0
+    dense[~keep, ~keep] = 1.0
+    _close(a.toarray(), dense)
+    _close(diag, np.diag(dense))
+    assert np.all(a.data != 0), "only non-zero entries are stored"
