@@ -51,6 +51,7 @@ class StaticSetup:
     dtype: str
     dummy_nearest_wall: np.ndarray     # (n_dummy,) index (0..n_wall-1) of each dummy's nearest wall particle
     dummy_offset: np.ndarray           # (n_dummy, D) r_dummy - r_wall [m]
+    wall_density_offset: np.ndarray = None   # (n_wall,) added to the walls' static number density [-]
 
 
 class Backend:

@@ -23,6 +23,7 @@ from scipy.spatial import cKDTree
 
 from . import operators as ops
 from .backend import Backend, StaticSetup, register_backend
+from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
 from .kernels import KERNELS
 
 try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x (2x faster for small systems)
@@ -83,6 +84,7 @@ class Neighbours:
     fb: PairGeometry
     positions: np.ndarray
     n_fw: int
+    cache: dict = field(default_factory=dict)   # per-step values several operators share (corrective matrix)
 
 
 @register_backend("numpy")
@@ -130,6 +132,8 @@ class NumpyBackend(Backend):
         n_static = np.zeros(nw)
         np.add.at(n_static, a[a < nw], w_n[a < nw])
         np.add.at(n_static, b[b < nw], w_n[b < nw])
+        if s.wall_density_offset is not None:   # a wall layout off the lattice (solver.simulation)
+            n_static = n_static + s.wall_density_offset
         self.wall_static_density = n_static
         both = (a < nw) & (b < nw)
         w_l = self.kernel(r[both], s.radii["laplacian"])
@@ -274,6 +278,22 @@ class NumpyBackend(Backend):
         k = nb.n_fw
         return np.bincount(nb.fb.j[:k], self._w(nb.fb, "laplacian")[:k], minlength=self.nw) > 0
 
+    def dirichlet_coupling(self, nb: Neighbours, keep, p_fluid):
+        """c sum_j W_ij P_j over the fixed (not kept) fluid neighbours j of each kept fluid or wall row, (Nf + Nw,).
+
+        The right-hand side's share of Dirichlet values P_j != 0 (solver.surface.SURFACE_PRESSURES):
+        the matrix of :meth:`ppe_matrix` keeps no entry between a kept and a fixed row.
+        """
+        nf, nw, k = self.nf, self.nw, nb.n_fw
+        c = 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+        keep = np.asarray(keep, bool)
+        v = np.where(keep[:nf], 0.0, p_fluid)
+        w, wb = self._w(nb.ff, "laplacian"), self._w(nb.fb, "laplacian")[:k]
+        i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i[:k], nb.fb.j[:k]
+        out_f = np.bincount(i, w * v.take(j), minlength=nf) + np.bincount(j, w * v.take(i), minlength=nf)
+        out_w = np.bincount(bj, wb * v.take(bi), minlength=nw)
+        return c * np.concatenate([out_f, out_w]) * keep
+
     def ppe_matrix(self, nb: Neighbours, keep):
         """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
 
@@ -344,43 +364,88 @@ class NumpyBackend(Backend):
             rz = rz_new
         return x, k, float(np.sqrt(rr)) / bnorm
 
-    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric"):
+    def correction_matrix(self, nb: Neighbours):
+        """C_i of the corrected gradient models (:func:`solver.operators.correction_matrix`), shape (Nf, D, D).
+
+        The moment matrix over fluid, wall and dummy neighbours within the gradient's radius, one
+        entry at a time; computed once per step (cached on ``nb``).
+        """
+        if "correction" not in nb.cache:
+            nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
+            e = self._weighted_directions(nb.ff, "gradient", 2)
+            eb = self._weighted_directions(nb.fb, "gradient", 2)
+            m = np.empty((nf, d, d))
+            for k in range(d):
+                for l in range(k, d):
+                    t, tb = e[k] * nb.ff.rij[:, l], eb[k] * nb.fb.rij[:, l]
+                    m[:, k, l] = m[:, l, k] = (np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
+                                               + np.bincount(nb.fb.i, tb, minlength=nf))
+            nb.cache["correction"] = ops.correction_matrix(np, (d / n0) * m, CORRECTION_MIN_DET)
+        return nb.cache["correction"]
+
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0):
         """<grad P> of fluid particles [Pa/m] and the part of it due to boundary neighbours, summed.
 
         ``p_fw`` are the pressures of fluid and wall particles, ``p_dummy`` of
-        the dummies (already clamped if so configured).  ``model`` is one of
-        :data:`solver.gradients.GRADIENT_MODELS`: ``symmetric`` is eq. 4,
-        (P_i + P_j); ``min_pressure`` is Koshizuka & Oka's (P_j - P^_i) with
-        P^_i the least pressure of i's neighbourhood.  The second value, times
-        the particle volume, is the liquid's pressure force on the tank: in
-        every model the eq. 4 pair terms between fluid and boundary particles,
+        the dummies (already clamped if so configured).  ``model`` names one of
+        :data:`solver.gradients.GRADIENT_MODELS` (the pair's pressure term and
+        whether the corrective matrix applies); ``repulsion`` is the weight eps of
+        ``corrected_min_pressure``.  The second value, times the
+        particle volume, is the liquid's pressure force on the tank: in every
+        model the eq. 4 pair terms between fluid and boundary particles,
         sum (P_i + P_j) r_ij W / r^2 (for ``symmetric`` the exact reaction of
-        what the walls do to the liquid; for ``min_pressure``, whose pair terms
-        carry no wall reaction, the same consistent estimate of the integral
-        of P n over the wetted wall).
+        what the walls do to the liquid; for the others the same consistent
+        estimate of the integral of P n over the wetted wall).
         """
+        spec = GRADIENT_MODELS[model]
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
         i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
         e = self._weighted_directions(nb.ff, "gradient", 2)
         eb = self._weighted_directions(nb.fb, "gradient", 2)
         p_b = np.concatenate([p_fw[nf:], p_dummy])
         p_i, p_j, p_bi, p_bj = p_fw.take(i), p_fw.take(j), p_fw.take(bi), p_b.take(bj)
-        # the wall force is measured as the eq. 4 reaction of the wall and dummy pressures in any model
         s_wall = p_bi + p_bj
-        if model == "symmetric":
+        if spec.pressure_term == "sum":
             s_i = s_j = p_i + p_j
             s_b = s_wall
+        elif spec.pressure_term == "difference":
+            s_i = p_j - p_i
+            s_j = -s_i
+            s_b = p_bj - p_bi
         else:
             w, wb = self._w(nb.ff, "gradient"), self._w(nb.fb, "gradient")
             p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_j, p_i, bi, wb > 0, p_bj)
             s_i, s_j, s_b = p_j - p_min.take(i), p_i - p_min.take(j), p_bj - p_min.take(bi)
+            if spec.corrected and repulsion != 1.0:   # P_j - P_i + eps (P_i - P^_i)
+                s_i = s_i * repulsion + (1.0 - repulsion) * (p_j - p_i)
+                s_j = s_j * repulsion + (1.0 - repulsion) * (p_i - p_j)
+                s_b = s_b * repulsion + (1.0 - repulsion) * (p_bj - p_bi)
         g = np.empty((nf, d))
         wall = np.empty(d)
         for k in range(d):
             g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
                        + np.bincount(bi, s_b * eb[k], minlength=nf))
             wall[k] = np.dot(s_wall, eb[k])
+        if spec.corrected:
+            g = np.einsum("nkl,nl->nk", self.correction_matrix(nb), g)
         return (d / n0) * g, (d / n0) * wall
+
+    def shifting_vectors(self, nb: Neighbours):
+        """<grad 1>_i [1/m] (gradient radius) and the F-vector F_i [-] (number-density radius, eq. 8), each (Nf, D).
+
+        What particle shifting needs (:func:`solver.operators.shifting_displacement`): the direction
+        in which particles crowd, and the free surface's outward normal F/|F|.
+        """
+        nf, d = self.nf, self.dim
+        g = np.empty((nf, d))
+        f = np.empty((nf, d))
+        for out, op, power in ((g, "gradient", 2), (f, "number_density", 1)):
+            e = self._weighted_directions(nb.ff, op, power)
+            eb = self._weighted_directions(nb.fb, op, power)
+            for k in range(d):
+                out[:, k] = (np.bincount(nb.ff.i, e[k], minlength=nf) - np.bincount(nb.ff.j, e[k], minlength=nf)
+                             + np.bincount(nb.fb.i, eb[k], minlength=nf))
+        return (d / self.s.n0["gradient"]) * g, -(d / self.s.n0["number_density"]) * f
 
     def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
         """Velocity change of the collision model (Lee et al. 2011) for pairs closer than ``distance`` [m].

@@ -107,6 +107,8 @@ class NumericsConfig:
                             check=non_negative)
     initial_jitter: float = _f(0.25, "l0", "Random displacement (uniform, fixed seed) of the initial fluid lattice "
                                "in each direction; breaks the lattice's order.", check=lambda v: 0 <= v < 0.5 or "must lie in [0, 0.5)")
+    seed: int = _f(12345, "-", "Seed of the initial jitter's random generator (the same seed gives the same start).",
+                   check=non_negative)
     settle_time: float = _f(0.1, "s", "Relaxation before t = 0: steps under gravity alone with the velocities zeroed "
                             "after each, so the disordered start settles to rest (0: none).", check=non_negative)
     kernel: str = _f("tian_wan", "-", "Weight function (eq. 3 is 'tian_wan'); see solver.kernels.KERNELS.")
@@ -120,16 +122,27 @@ class NumericsConfig:
                       check=closed_unit)
     surface_detector: str = _f("density_and_f_vector", "-",
                                "Free-surface detector; see solver.surface.SURFACE_DETECTORS.")
+    surface_pressure: str = _f("half_cell", "-", "Pressure of the free-surface particles; see "
+                               "solver.surface.SURFACE_PRESSURES ('zero' is the reference's P = 0).")
     beta: float = _f(0.8, "-", "Number-density threshold: n* < beta n0 is free surface.", check=open_unit)
     alpha: float = _f(0.9, "-", "F-vector threshold (eq. 8): |F| > alpha |F|0 is free surface.", check=positive)
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
-    gradient_model: str = _f("min_pressure", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
+    gradient_model: str = _f("corrected_min_pressure", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
                              "('symmetric' is eq. 4).")
+    gradient_repulsion: float = _f(0.2, "-", "corrected_min_pressure: weight eps of the repulsive term, "
+                                   "P_j - P_i + eps (P_i - P^_i) (1: Koshizuka's P_j - P^_i).", check=closed_unit)
+    wall_layout: str = _f("conformal", "-", "Wall and dummy particles of a cylinder: 'conformal' (rings half a "
+                          "spacing apart behind the curved surface) or 'lattice' (the fluid's lattice sites).",
+                          choices=("conformal", "lattice"))
     boundary_model: str = _f("hydrostatic_dummy", "-",
                              "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")
     stabiliser: str = _f("collision", "-", "Guard against too-close pairs; see solver.stabilisers.STABILISERS.")
+    shifting: str = _f("fickian", "-", "Particle shifting; see solver.shifting.SHIFTERS ('fickian': Lind et al.).")
+    shifting_coefficient: float = _f(0.1, "-", "Shifting: dr = -A l0^2 <grad 1> per step, this is A.",
+                                     check=non_negative)
+    shifting_max: float = _f(0.1, "l0", "Shifting: the largest displacement of a particle in one step.", check=positive)
     collision_distance: float = _f(0.5, "l0", "Collision model: pairs closer than this are pushed apart.",
                                    check=positive)
     restitution: float = _f(0.2, "-", "Collision model: coefficient of restitution.", check=closed_unit)
@@ -159,6 +172,8 @@ class OutputConfig:
                                   check=non_negative)
     checkpoint_interval: float = _f(0.0, "s", "Checkpoints (HDF5 particle state) every this many seconds (0: none).",
                                     check=non_negative)
+    wall_force: str = _f("surface_integral", "-", "How the pressure force on the tank is read; see "
+                         "solver.wall_force.WALL_FORCES ('pair_reaction': the eq. 4 pair terms).")
     probes: tuple = _f((), "m",
                        "Pressure probes on the wall as [[y, z], ...] (2D) or [[x, y, z], ...] (3D); empty: the scene's defaults.",
                        sweepable=False)
@@ -275,17 +290,22 @@ def config_from_dict(data: dict) -> CaseConfig:
 
 def _check_cross(cfg: CaseConfig) -> None:
     """Checks that involve several keys, and the model names against their registries."""
-    from . import boundary, gradients, kernels, ppe, stabilisers, surface
+    from . import boundary, gradients, kernels, ppe, shifting, stabilisers, surface, wall_force
 
     n = cfg.numerics
     for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.gradient_model", gradients.GRADIENT_MODELS),
                           ("numerics.ppe_source", ppe.PPE_SOURCES),
                           ("numerics.surface_detector", surface.SURFACE_DETECTORS),
                           ("numerics.boundary_model", boundary.BOUNDARY_MODELS),
-                          ("numerics.stabiliser", stabilisers.STABILISERS)):
+                          ("numerics.stabiliser", stabilisers.STABILISERS),
+                          ("numerics.shifting", shifting.SHIFTERS),
+                          ("numerics.surface_pressure", surface.SURFACE_PRESSURES)):
         name = getattr(n, key.split(".")[1])
         if name not in registry:
             raise ConfigError(f"{key}: unknown model {name!r} (known: {', '.join(sorted(registry))})")
+    if cfg.output.wall_force not in wall_force.WALL_FORCES:
+        raise ConfigError(f"output.wall_force: unknown model {cfg.output.wall_force!r} "
+                          f"(known: {', '.join(sorted(wall_force.WALL_FORCES))})")
     t = cfg.tank
     size = t.diameter if t.shape == "horizontal_cylinder" else min(t.length, t.height)
     if n.spacing * 6 > size:

@@ -55,6 +55,63 @@ class Scene:
         outside = xp.sqrt(xp.sum(xp.maximum(q, 0.0) ** 2, axis=1))
         return xp.minimum(q.max(axis=1), 0.0) + outside
 
+    def liquid_volume(self) -> float:
+        """The rest liquid's exact volume [m^3] (2D: area times force_scale), which sets the particle mass."""
+        if self.name == "horizontal_cylinder":
+            r, c = self.radius, self.z_fill
+            area = c * math.sqrt(max(r * r - c * c, 0.0)) + r * r * math.asin(max(min(c / r, 1.0), -1.0)) \
+                + 0.5 * math.pi * r * r
+            return area * (self.length if self.dimension == 3 else self.force_scale)
+        return float(np.prod(2 * self.half_extent[:-1])) * self.fill_depth * self.force_scale
+
+    def surface_quadrature(self, h: float):
+        """Points on the tank's inner surface and their outward area vectors n dA [m^2], elements of size ~h.
+
+        The wall force integrates the pressure over these (2D: per metre times force_scale).
+        """
+        d = self.dimension
+        if self.name == "horizontal_cylinder":
+            r = self.radius
+            m = max(8, int(math.ceil(2 * math.pi * r / h)))
+            th = (np.arange(m) + 0.5) * 2 * math.pi / m
+            ring = np.stack([np.cos(th), np.sin(th)], axis=1)
+            if d == 2:
+                return r * ring, ring * (2 * math.pi * r / m * self.force_scale)
+            nx = max(1, int(math.ceil(self.length / h)))
+            x = -0.5 * self.length + (np.arange(nx) + 0.5) * self.length / nx
+            pts = [np.column_stack([np.repeat(x, m), np.tile(r * ring, (nx, 1))])]
+            vec = [np.column_stack([np.zeros(nx * m), np.tile(ring * (2 * math.pi * r / m * self.length / nx), (nx, 1))])]
+            nr = max(1, int(math.ceil(r / h)))
+            for side in (-1.0, 1.0):   # end caps: rings of equal width, ~h long elements
+                for k in range(nr):
+                    rm = (k + 0.5) * r / nr
+                    mk = max(4, int(math.ceil(2 * math.pi * rm / h)))
+                    tk = (np.arange(mk) + 0.5) * 2 * math.pi / mk
+                    area = math.pi * (((k + 1) * r / nr) ** 2 - (k * r / nr) ** 2) / mk
+                    pts.append(np.column_stack([np.full(mk, side * 0.5 * self.length), rm * np.cos(tk), rm * np.sin(tk)]))
+                    vec.append(np.column_stack([np.full(mk, side * area), np.zeros(mk), np.zeros(mk)]))
+            return np.concatenate(pts), np.concatenate(vec)
+        pts, vec = [], []
+        lo, hi = self.centre - self.half_extent, self.centre + self.half_extent
+        for k in range(d):
+            others = [q for q in range(d) if q != k]
+            axes = []
+            for q in others:
+                nq = max(1, int(math.ceil((hi[q] - lo[q]) / h)))
+                axes.append(lo[q] + (np.arange(nq) + 0.5) * (hi[q] - lo[q]) / nq)
+            grids = np.meshgrid(*axes, indexing="ij") if axes else []
+            area = float(np.prod([(hi[q] - lo[q]) / len(a) for q, a in zip(others, axes)])) * self.force_scale
+            for side, level in ((-1.0, lo[k]), (1.0, hi[k])):
+                p = np.zeros((grids[0].size if grids else 1, d))
+                for q, g in zip(others, grids):
+                    p[:, q] = g.ravel()
+                p[:, k] = level
+                v = np.zeros_like(p)
+                v[:, k] = side * area
+                pts.append(p)
+                vec.append(v)
+        return np.concatenate(pts), np.concatenate(vec)
+
     def outward_normal(self, p, h: float, xp=np):
         """Unit gradient of phi at points p, by central differences of step h [m]."""
         d = p.shape[1]
@@ -91,6 +148,7 @@ class ParticleSet:
     n_fluid: int
     n_wall: int
     n_dummy: int
+    full_lattice: np.ndarray = None   # lattice sites of the tank filled to the top (wall reference density)
 
     @property
     def n_total(self) -> int:
@@ -105,11 +163,14 @@ def _axis_points(lo: float, hi: float, anchor: float, l0: float) -> np.ndarray:
 
 
 def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
-    """Fill the scene's lattice with fluid, wall and dummy particles.
+    """Fill the scene's lattice with fluid particles, and the layers behind the tank's surface with
+    wall and dummy particles (``numerics.wall_layout``: lattice sites, or rings that follow a
+    cylinder's surface).
 
-    Every lattice site within l0 + re_max of the tank's surface is a fluid, wall or dummy site, so
-    a wall particle of a tank full of liquid has the complete lattice neighbourhood (n = n0), on a
-    staircase wall too.
+    On the lattice layout every site within l0 + re_max of the tank's surface is a fluid, wall or
+    dummy site, so a wall particle of a tank full of liquid has the complete lattice neighbourhood
+    (n = n0), on a staircase wall too; the simulation corrects the walls' reference density for any
+    other layout (its ``full_lattice``).
     """
     n = cfg.numerics
     l0, d = n.spacing, n.dimension
@@ -137,19 +198,58 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
     else:
         in_liquid = z < scene.z_fill + tilt * y
     fluid = (phi < 0) & in_liquid
-    wall = (phi >= 0) & (phi < l0)
-    dummy = (phi >= l0) & (phi < thickness)
+    wall_p, dummy_p = p[(phi >= 0) & (phi < l0)], p[(phi >= l0) & (phi < thickness)]
+    full = p[phi < 0]   # the lattice of a full tank: the reference neighbourhood of the wall particles
+    if scene.name == "horizontal_cylinder" and n.wall_layout == "conformal":
+        wall_p, dummy_p, full = _conformal_cylinder_walls(scene, p, phi, axes, l0, thickness)
     fluid_p = p[fluid]
     jitter = n.initial_jitter
     if jitter > 0:
-        # a fixed-seed disorder of the fluid lattice: the same case always starts the same way
-        rng = np.random.default_rng(12345)
+        # a seeded disorder of the fluid lattice: the same case always starts the same way
+        rng = np.random.default_rng(n.seed)
         moved = fluid_p + rng.uniform(-jitter, jitter, fluid_p.shape) * l0
         inside = scene.signed_distance(moved) < -1e-6 * l0
         fluid_p = np.where(inside[:, None], moved, fluid_p)
-    order = [fluid_p, p[wall], p[dummy]]
+    order = [fluid_p, wall_p, dummy_p]
     kinds = np.concatenate([np.full(len(a), k, np.int8) for k, a in zip((FLUID, WALL, DUMMY), order)])
-    return ParticleSet(np.concatenate(order), kinds, int(fluid.sum()), int(wall.sum()), int(dummy.sum()))
+    return ParticleSet(np.concatenate(order), kinds, int(fluid.sum()), len(wall_p), len(dummy_p), full)
+
+
+def _conformal_cylinder_walls(scene: Scene, p, phi, axes, l0: float, thickness: float):
+    """Wall and dummy layers of a cylinder that follow its surface: rings at r = R + (k + 1/2) l0
+    (k = 0 the wall layer) with points l0 apart along the circle; in 3D one ring per lattice plane
+    x along the axis, and the end caps (|x| > L/2) from the lattice as before.
+
+    On the lattice the wall layer's distance from the curved surface varies between 0 and l0 around
+    the circle and with l0, which moves the free-decay frequency by several percent
+    (docs/accuracy.md); rings put every wall particle half a spacing outside the surface.
+    """
+    r0, d = scene.radius, scene.dimension
+
+    def ring(rk):
+        m = int(round(2 * math.pi * rk / l0))
+        th = (np.arange(m) + 0.5) * 2 * math.pi / m
+        return np.stack([rk * np.cos(th), rk * np.sin(th)], axis=1)
+
+    layers = int(math.ceil(thickness / l0 - 0.5))
+    rings = [(k, ring(r0 + (k + 0.5) * l0)) for k in range(layers)]
+    # the reference neighbourhood of a full tank: the same rings continued inside the surface
+    inner = np.concatenate([ring(r0 - (k + 0.5) * l0) for k in range(layers)])
+    if d == 2:
+        walls = [q for k, q in rings if k == 0]
+        dummies = [q for k, q in rings if k > 0]
+        full = inner
+    else:
+        xs = axes[0][np.abs(axes[0]) < 0.5 * scene.length]
+        lift = lambda q: np.column_stack([np.repeat(xs, len(q)), np.tile(q, (len(xs), 1))])  # noqa: E731
+        cap = np.abs(p[:, 0]) > 0.5 * scene.length
+        walls = [lift(q) for k, q in rings if k == 0] + [p[cap & (phi >= 0) & (phi < l0)]]
+        dummies = [lift(q) for k, q in rings if k > 0] + [p[cap & (phi >= l0) & (phi < thickness)]]
+        deep = (phi < 0) & (np.hypot(p[:, 1], p[:, 2]) < r0 - layers * l0)
+        full = np.concatenate([lift(inner), p[deep]])
+    return np.concatenate(walls), np.concatenate(dummies), full
+
+
 
 
 def default_probes(scene: Scene, l0: float) -> np.ndarray:

@@ -1,19 +1,50 @@
-"""Pressure-gradient models by name (the backends implement each; see NumpyBackend.pressure_gradient).
+"""Pressure-gradient models by name: the pair's pressure term and whether a corrective matrix applies.
 
-* ``symmetric`` -- eq. (4) of the reference, D/n0 sum (P_i + P_j)/r^2 r_ij W:
-  momentum-conserving, so the wall force is the exact reaction of the liquid's
-  momentum change.  On a particle arrangement that is not a perfect lattice it
-  also pushes particles with a force proportional to the absolute pressure,
-  which gives the liquid a spurious shear stiffness (measured: the free-decay
-  sloshing frequency of the half-full cylinder comes out 20-30 % high,
-  tests/test_physics.py and docs/validation.md).
-* ``min_pressure`` -- Koshizuka & Oka (1996), D/n0 sum (P_j - P^_i)/r^2 r_ij W
-  with P^_i the least pressure around i: exact for a uniform pressure on any
-  arrangement (no spurious stiffness), repulsive, but not momentum-conserving:
-  the wall force then differs from the momentum balance by what it adds.
+Every model is the MPS gradient  <grad P>_i = C_i D/n0 sum_j s_ij (r_j - r_i) / |r_ij|^2 W(r_ij)
+(eq. 4's form) with a pressure term s_ij and a matrix C_i:
+
+* ``symmetric`` -- eq. (4) of the reference: s_ij = P_i + P_j, C_i = I.  Momentum-conserving (the
+  wall force is the exact reaction), but on an arrangement that is not a perfect lattice it pushes
+  particles with a force proportional to the absolute pressure: the liquid gets a spurious shear
+  stiffness (docs/validation.md).
+* ``min_pressure`` -- Koshizuka & Oka (1996): s_ij = P_j - P^_i with P^_i the least pressure around i,
+  C_i = I: exact for a uniform pressure, repulsive, not momentum-conserving.
+* ``corrected`` -- first-order consistent: s_ij = P_j - P_i with the corrective matrix
+  C_i = [D/n0 sum_j W r_ij (x) r_ij / |r_ij|^2]^-1 (Randles & Libersky 1996; in MPS Khayyer & Gotoh's
+  CMPS and Duan et al.'s EMPS): exact for any linear pressure field on any arrangement, a truncated
+  free-surface neighbourhood included.  Not repulsive: it needs particle shifting (solver.shifting).
+* ``corrected_min_pressure`` -- s_ij = P_j - P_i + eps (P_i - P^_i) with the same C_i
+  (eps = ``numerics.gradient_repulsion``; eps = 1 gives P_j - P^_i): the corrected gradient plus a
+  repulsion eps (P_i - P^_i) C_i <grad 1>_i that vanishes on a uniform arrangement and keeps
+  particles from pairing where shifting alone does not (docs/accuracy.md).
+
+Where C_i cannot be trusted (a particle with too few neighbours: det of the moment matrix below
+``CORRECTION_MIN_DET`` of its lattice value, splashes) C_i = I.
 """
 
-GRADIENT_MODELS = {
-    "symmetric": "eq. 4: (P_i + P_j), momentum-conserving",
-    "min_pressure": "Koshizuka & Oka: (P_j - min P), consistent for uniform pressure",
-}
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .registry import registry
+
+GRADIENT_MODELS, register_gradient = registry()
+
+CORRECTION_MIN_DET = 0.1   # det(D/n0 sum W r(x)r/r^2) below which the corrective matrix falls back to I
+
+
+@dataclass(frozen=True)
+class GradientModel:
+    name: str
+    pressure_term: str      # "sum" (P_i + P_j), "difference" (P_j - P_i) or "min_difference" (P_j - P^_i)
+    corrected: bool         # corrective matrix C_i
+    code: int               # the model's id in the CUDA kernels (MODEL_* in operators_ker.cu)
+    doc: str
+
+
+for _m in (GradientModel("symmetric", "sum", False, 0, "eq. 4: (P_i + P_j), momentum-conserving"),
+           GradientModel("min_pressure", "min_difference", False, 1, "Koshizuka & Oka: (P_j - min P)"),
+           GradientModel("corrected", "difference", True, 2, "corrective matrix, (P_j - P_i): exact for linear P"),
+           GradientModel("corrected_min_pressure", "min_difference", True, 3,
+                         "corrective matrix, (P_j - min P): exact for linear P plus a repulsion")):
+    register_gradient(_m.name)(_m)

@@ -116,3 +116,55 @@ def lattice_constants(kernel: str, re: float, l0: float, dim: int):
     half = grid[:, -1] <= 1e-12 * l0
     f = (dim / n0) * (-(grid[half] / r[half, None]) * w[half, None]).sum(axis=0)
     return n0, lambda0, float(np.linalg.norm(f))
+
+
+def moment_matrix(xp, targets, rij, r, w, n0, dim, size):
+    """M_i = D/n0 sum_j W(r_ij) r_ij (x) r_ij / |r_ij|^2  [-], shape (size, D, D): the identity on a full lattice.
+
+    ``targets`` is the particle each (directed) pair term goes to; an unordered pair that counts
+    for both of its particles appears twice (the outer product is the same at both ends).
+    """
+    e = rij / xp.maximum(r, 1e-300)[:, None]
+    out = xp.zeros((size, dim, dim))
+    for k in range(dim):
+        for m in range(dim):
+            out[:, k, m] = scatter_add(xp, targets, w * e[:, k] * e[:, m], size)
+    return (dim / n0) * out
+
+
+def correction_matrix(xp, moment, min_det):
+    """C_i = M_i^-1 where det M_i >= min_det (M of :func:`moment_matrix`), else the identity  [-].
+
+    The corrective matrix of the first-order consistent gradient (solver.gradients): with it the
+    gradient of any linear field is exact on any arrangement whose M_i is invertible.
+    """
+    dim = moment.shape[-1]
+    det = xp.linalg.det(moment)
+    ok = det >= min_det
+    eye = xp.broadcast_to(xp.eye(dim), moment.shape)
+    safe = xp.where(ok[:, None, None], moment, eye)
+    return xp.where(ok[:, None, None], xp.linalg.inv(safe), eye)
+
+
+def gradient_of_one(xp, i, j, rij, r, w, n0, dim, size):
+    """<grad 1>_i = D/n0 sum_j (r_j - r_i) / |r_ij|^2 W(r_ij)  [1/m]: the MPS gradient of a constant.
+
+    Zero on a uniform arrangement; it points towards where particles crowd (the concentration
+    gradient of particle shifting).  Unordered pairs: i receives +term, j receives -term.
+    """
+    e = rij * (w / xp.maximum(r * r, 1e-300))[:, None]
+    return (dim / n0) * (scatter_add(xp, i, e, size) - scatter_add(xp, j, e, size))
+
+
+def shifting_displacement(xp, grad_one, normal, near_surface, coefficient, l0, max_shift):
+    """Fickian particle shifting (Lind et al. 2012; Khayyer et al. 2017)  [m], shape (N, D).
+
+    dr_i = -A l0^2 <grad 1>_i in the interior; near the free surface only the part tangent to it,
+    dr_i = -A l0^2 (I - n_i n_i) <grad 1>_i, so that the surface does not move along its normal.
+    Each shift is capped at ``max_shift`` [m].
+    """
+    dr = -(coefficient * l0 * l0) * grad_one
+    dn = xp.sum(dr * normal, axis=1)
+    dr = dr - (near_surface * dn)[:, None] * normal
+    size = xp.sqrt(xp.sum(dr * dr, axis=1))
+    return dr * xp.minimum(1.0, max_shift / xp.maximum(size, 1e-300))[:, None]

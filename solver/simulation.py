@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from . import boundary, ppe, stabilisers, surface
+from . import boundary, ppe, shifting, stabilisers, surface, wall_force
 from .backend import Backend, StaticSetup
 from .config import CaseConfig
 from .geometry import Scene, build_particles, default_gauges, default_probes, make_scene
@@ -99,13 +99,17 @@ class Simulation:
         _, nearest = cKDTree(walls).query(dummies)
         self.dummy_nearest = nearest.astype(np.int64)
         self.dummy_offset = dummies - walls[nearest]
+        offset = self._wall_density_offset(ps) if (n.wall_layout != "lattice"
+                                                   and self.scene.name == "horizontal_cylinder") else None
         backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
-                                  n.neighbour_skin * l0, n.precision, self.dummy_nearest, self.dummy_offset))
+                                  n.neighbour_skin * l0, n.precision, self.dummy_nearest, self.dummy_offset, offset))
         xp = backend.xp
         self.xp = xp
         fl = cfg.fluid
         self.rho, self.nu, self.g = fl.density, fl.viscosity, fl.gravity
-        self.particle_volume = l0 ** d * self.scene.force_scale   # [m^3] (2D: times the tank's length)
+        # each fluid particle carries an equal share of the rest liquid's exact volume (2D: times the
+        # tank's length): the lattice of a curved tank holds a little more or less than l0^D a particle
+        self.particle_volume = self.scene.liquid_volume() / self.nf   # [m^3]
         self.mass = self.rho * self.particle_volume                  # [kg]
         self.liquid_mass = self.mass * self.nf
         self.pos = backend.asarray(pos[:self.nf])
@@ -121,14 +125,38 @@ class Simulation:
         self.source = ppe.PPE_SOURCES[n.ppe_source]
         self.boundary_model = boundary.BOUNDARY_MODELS[n.boundary_model]
         self.stabiliser = stabilisers.STABILISERS[n.stabiliser]
+        self.shifter = shifting.SHIFTERS[n.shifting]
+        self.surface_pressure = surface.SURFACE_PRESSURES[n.surface_pressure]
+        # <grad 1> and the F-vector, for shifting and the surface's normal
+        self.need_vectors = n.shifting != "none" or n.surface_pressure != "zero"
         size = self.scene.radius if self.scene.name == "horizontal_cylinder" else float(self.scene.half_extent.max())
         self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * 2 * size)
         self._probe_setup(walls)
+        self.wall_force = wall_force.WALL_FORCES[cfg.output.wall_force](self.scene, walls, l0, d, backend)
         self.last = {}
         self.settled = False     # the settling phase has run (it runs once, before t = 0)
         self.settling = False    # inside it: gravity alone, no tank motion
 
     # ------------------------------------------------------------------ helpers
+    def _wall_density_offset(self, ps) -> np.ndarray:
+        """n0 minus each wall particle's number density in the tank filled to the top, (Nw,).
+
+        Wall rows of the PPE compare n* with n0 (eq. 7); off the lattice a wall particle's own
+        neighbourhood of walls, dummies and a full liquid is not n0, and without this offset that
+        difference would be a spurious source at every wall particle.
+        """
+        from .kernels import KERNELS
+        kern, re = KERNELS[self.cfg.numerics.kernel], self.radii["number_density"]
+        walls = ps.positions[ps.n_fluid:ps.n_fluid + ps.n_wall]
+        boundary = ps.positions[ps.n_fluid:]
+        total = np.zeros(len(walls))
+        for others, self_pairs in ((boundary, True), (ps.full_lattice, False)):
+            near = cKDTree(others).query_ball_point(walls, re)
+            for k, js in enumerate(near):
+                r = np.linalg.norm(others[js] - walls[k], axis=1)
+                total[k] += kern(r[r > 0] if self_pairs else r, re).sum()
+        return self.n0["number_density"] - total
+
     def _probe_setup(self, walls):
         out = self.cfg.output
         probes = np.asarray(out.probes, float) if len(out.probes) else default_probes(self.scene, self.l0)
@@ -232,6 +260,12 @@ class Simulation:
         # 4. PPE
         div = be.divergence(nb, u_star)
         b = self.source(div, n_star, n0, self.rho, dt, n.gamma) * keep
+        vectors = be.shifting_vectors(nb) if self.need_vectors else None
+        p_surface = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
+        if p_surface is not None:
+            p_surface = p_surface * surf_f
+            b = b + be.dirichlet_coupling(nb, keep, p_surface)
+            b[:nf] += p_surface     # identity rows: P = the surface value
         a, diag = be.ppe_matrix(nb, keep)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
         p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body)
@@ -240,12 +274,15 @@ class Simulation:
             pc, pdc = xp.maximum(p, 0.0), xp.maximum(p_dummy, 0.0)
         else:
             pc, pdc = p, p_dummy
-        grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model)
+        grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model, n.gradient_repulsion)
         u_new = u_star - (dt / self.rho) * grad
         pos_new = pos_star - (dt * dt / self.rho) * grad
+        shift = self.shifter(be, nb, vectors, surf_f, n_star[:nf], n0, n, l0)
+        if shift is not None:
+            pos_new += shift
         # 6. hard wall
         pos_new, u_new = self._hard_wall(pos_new, u_new)
-        force = self.particle_volume * wall_sum
+        force = self.wall_force(xp, p[nf:], wall_sum, self.rho, body)
         if visc_wall is not None:
             force = force + self.mass * visc_wall
         force_momentum = self.liquid_mass * body - self.mass * xp.sum(u_new - self.vel, axis=0) / dt

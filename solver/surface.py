@@ -35,3 +35,26 @@ def density_and_f_vector_detector(xp, number_density, f_norm, n0, f0, beta, alph
 
 def needs_f_vector(name: str) -> bool:
     return name == "density_and_f_vector"
+
+
+SURFACE_PRESSURES, register_surface_pressure = registry()
+
+
+@register_surface_pressure("zero")
+def zero_surface_pressure(xp, f_vec, body, density, l0):
+    """P = 0 at the free-surface particles themselves (Koshizuka & Oka; the reference)."""
+    return None
+
+
+@register_surface_pressure("half_cell")
+def half_cell_surface_pressure(xp, f_vec, body, density, l0):
+    """P = 0 half a spacing beyond each surface particle, along its outward normal n = F/|F| (eq. 8)  [Pa].
+
+    A particle stands for a cell of size l0 whose outer face, not its centre, is the free surface;
+    across that half cell the pressure follows the normal momentum balance with the body force
+    b = g - a_tank: P_i = rho max(-b . n_i, 0) l0/2.  With P = 0 at the particle itself the whole
+    liquid's pressure stands rho |b| l0/2 low (measured: -2 to -3 % at the bottom, l0 = 0.01).
+    """
+    size = xp.sqrt(xp.sum(f_vec * f_vec, axis=1))
+    normal = f_vec / xp.maximum(size, 1e-300)[:, None]
+    return density * xp.maximum(-(normal @ body), 0.0) * (0.5 * l0)

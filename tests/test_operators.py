@@ -11,6 +11,10 @@ from solver import config_from_dict, make_backend
 from solver import operators as ops
 from solver.kernels import KERNELS
 from solver.simulation import Simulation
+from solver.gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
+from solver.surface import SURFACE_PRESSURES
+
+SEED = 20261215   # every random generator of these tests is seeded
 
 
 @pytest.mark.parametrize("name", sorted(KERNELS))
@@ -56,7 +60,7 @@ def _jittered_cloud(dim, l0, rng, n_side=9, jitter=0.15):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_laplacian_of_quadratic_field(dim):
     """Eq. 5 with lambda0 of eq. 6 reproduces lap(|x|^2) = 2D on a full lattice neighbourhood."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     l0, re = 0.01, 0.031
     n0, lam, _ = ops.lattice_constants("tian_wan", re, l0, dim)
     p = _jittered_cloud(dim, l0, rng, n_side=11 if dim == 2 else 9, jitter=0.0)
@@ -74,7 +78,7 @@ def test_laplacian_of_quadratic_field(dim):
 
 def test_gradient_of_linear_field_on_lattice():
     """Eq. 4 is exact for a linear pressure field on the initial lattice (full neighbourhood)."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     l0, re, dim = 0.01, 0.021, 2
     n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
     p = _jittered_cloud(dim, l0, rng, n_side=9, jitter=0.0)
@@ -115,7 +119,7 @@ def test_ppe_matrix_is_symmetric_positive_definite(shape):
 
 
 def test_pcg_matches_direct_solve():
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     n = 200
     m = rng.normal(size=(n, n))
     a = m @ m.T + n * np.eye(n)
@@ -130,7 +134,7 @@ def test_pcg_matches_direct_solve():
 
 def _lattice(dim, n_side=None, l0=0.01, re=0.021):
     """Pairs of a perfect lattice block (tian_wan kernel), its lattice constants, and its central particles."""
-    p = _jittered_cloud(dim, l0, np.random.default_rng(), n_side=n_side or (9 if dim == 2 else 7), jitter=0.0)
+    p = _jittered_cloud(dim, l0, np.random.default_rng(SEED), n_side=n_side or (9 if dim == 2 else 7), jitter=0.0)
     pairs = cKDTree(p).query_pairs(re, output_type="ndarray")
     i, j = pairs[:, 0], pairs[:, 1]
     rij = p[j] - p[i]
@@ -143,7 +147,7 @@ def _lattice(dim, n_side=None, l0=0.01, re=0.021):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_min_pressure_gradient_of_linear_field(dim):
     """Koshizuka's (P_j - P^_i) gradient is exact for a linear field on the lattice, whatever its offset."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     lat = _lattice(dim)
     p, i, j, rij, r, w, centre, n0 = lat.p, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.centre, lat.n0
     g = rng.normal(size=dim) * 1e3
@@ -161,7 +165,7 @@ def test_min_pressure_gradient_of_linear_field(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_divergence_of_linear_velocity_field(dim):
     """The MPS divergence D/n0 sum (u_j - u_i).r_ij/r^2 W gives trace(grad u) on the lattice."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     lat = _lattice(dim)
     p, i, j, rij, r, w, centre, n0 = lat.p, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.centre, lat.n0
     grad_u = rng.normal(size=(dim, dim))
@@ -214,7 +218,7 @@ def _close(a, b):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_numpy_backend_operators_match_the_pair_functions(dim):
     """NumpyBackend (per-coordinate sums over its Verlet lists) against solver.operators over fresh pair lists."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
     nf, nw, d = sim.nf, sim.nw, dim
     nb = be.neighbours(pos)
@@ -273,7 +277,7 @@ def test_numpy_backend_operators_match_the_pair_functions(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_numpy_ppe_matrix_matches_its_definition(dim):
     """The CSR matrix of non-zeros against a dense A built entry by entry from eq. 5 (with wall-wall pairs)."""
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(SEED)
     sim, be, pos, _, _, _ = _disordered_scene(dim, rng)
     nf, nw = sim.nf, sim.nw
     size = nf + nw
@@ -296,3 +300,129 @@ def test_numpy_ppe_matrix_matches_its_definition(dim):
     _close(a.toarray(), dense)
     _close(diag, np.diag(dense))
     assert np.all(a.data != 0), "only non-zero entries are stored"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_corrected_gradient_is_exact_for_linear_fields_on_disordered_particles(dim):
+    """C_i D/n0 sum (P_j - P_i) r_ij W / r^2 gives grad P exactly on a jittered cloud, its truncated
+    (free-surface-like) edges included; the uncorrected gradient does not."""
+    rng = np.random.default_rng(SEED + dim)
+    l0, re = 0.01, 0.021
+    n0, _, _ = ops.lattice_constants("tian_wan", re, l0, dim)
+    p = _jittered_cloud(dim, l0, rng, n_side=10 if dim == 2 else 8, jitter=0.3)
+    pairs = cKDTree(p).query_pairs(re, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    rij = p[j] - p[i]
+    r = np.linalg.norm(rij, axis=1)
+    w = KERNELS["tian_wan"](r, re)
+    m = ops.moment_matrix(np, np.concatenate([i, j]), np.concatenate([rij, rij]), np.concatenate([r, r]),
+                          np.concatenate([w, w]), n0, dim, len(p))
+    c = ops.correction_matrix(np, m, CORRECTION_MIN_DET)
+    ok = np.linalg.det(m) >= CORRECTION_MIN_DET
+    edge = ~np.all(np.abs(p - p.mean(axis=0)) < (p.max(axis=0) - p.mean(axis=0)) - 2.5 * l0, axis=1)
+    assert ok.mean() > 0.85 and (ok & edge).sum() > 0.5 * edge.sum(), "the block's edges keep their matrix"
+    g = rng.normal(size=dim) * 1e3
+    pres = rng.uniform(0, 1e4) + p @ g
+    t = ops.pressure_gradient_pair(np, rij, r, w, pres[j] - pres[i], n0, dim)
+    plain = ops.scatter_add(np, i, t, len(p)) + ops.scatter_add(np, j, t, len(p))   # (P_i - P_j)(-r_ij) = same term
+    corrected = np.einsum("nkl,nl->nk", c, plain)
+    np.testing.assert_allclose(corrected[ok], np.broadcast_to(g, corrected[ok].shape), rtol=1e-9,
+                               atol=1e-9 * np.abs(g).max())
+    assert np.abs(plain[ok] - g).max() > 0.05 * np.abs(g).max(), "the uncorrected gradient is not exact here"
+
+
+def test_correction_matrix_falls_back_to_identity_for_a_lonely_particle():
+    m = np.zeros((2, 2, 2))
+    m[0] = np.eye(2) * 2.0
+    m[1] = [[1.0, 0.0], [0.0, 1e-3]]   # one neighbour in line: singular direction
+    c = ops.correction_matrix(np, m, CORRECTION_MIN_DET)
+    np.testing.assert_allclose(c[0], np.eye(2) / 2.0)
+    np.testing.assert_allclose(c[1], np.eye(2))
+
+
+def test_shifting_moves_surface_particles_only_along_the_surface():
+    rng = np.random.default_rng(SEED)
+    grad_one = rng.normal(size=(50, 3))
+    normal = rng.normal(size=(50, 3))
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    near = (rng.random(50) < 0.5).astype(float)
+    dr = ops.shifting_displacement(np, grad_one, normal, near, 0.1, 0.01, 1.0)
+    np.testing.assert_allclose(np.sum(dr * normal, axis=1)[near > 0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(dr[near == 0], -0.1 * 0.01 ** 2 * grad_one[near == 0])
+    capped = ops.shifting_displacement(np, grad_one * 1e6, normal, near, 0.1, 0.01, 1e-4)
+    assert np.linalg.norm(capped, axis=1).max() <= 1e-4 * (1 + 1e-12)
+
+
+def test_gradient_of_one_vanishes_on_a_lattice_and_points_to_crowding():
+    lat = _lattice(2)
+    g1 = ops.gradient_of_one(np, lat.i, lat.j, lat.rij, lat.r, lat.w, lat.n0, 2, len(lat.p))
+    np.testing.assert_allclose(g1[lat.centre], 0.0, atol=1e-9 / lat.l0)
+    # a particle with an extra neighbour close on its +y side is pushed to -y by -grad 1
+    p = np.concatenate([lat.p, lat.p[lat.centre][:1] + [0.0, 0.4 * lat.l0]])
+    pairs = cKDTree(p).query_pairs(0.021, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    r = np.linalg.norm(p[j] - p[i], axis=1)
+    g1 = ops.gradient_of_one(np, i, j, p[j] - p[i], r, KERNELS["tian_wan"](r, 0.021), lat.n0, 2, len(p))
+    k = np.flatnonzero(lat.centre)[0]
+    assert g1[k, 1] > 0 and abs(g1[k, 0]) < 1e-6 * abs(g1[k, 1])
+
+
+def test_half_cell_surface_pressure():
+    f = np.array([[0.0, 0.7], [0.5, 0.0], [0.0, -0.7]])      # up, sideways, down (a roof)
+    body = np.array([0.0, -9.81])
+    pres = SURFACE_PRESSURES["half_cell"](np, f, body, 1000.0, 0.01)
+    np.testing.assert_allclose(pres, [1000 * 9.81 * 0.005, 0.0, 0.0], atol=1e-12)
+    assert SURFACE_PRESSURES["zero"](np, f, body, 1000.0, 0.01) is None
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_numpy_backend_new_operators_match_the_pair_functions(dim):
+    """Corrective matrix, corrected gradients, shifting vectors and the Dirichlet coupling of NumpyBackend
+    against solver.operators over fresh pair lists of a disordered scene."""
+    rng = np.random.default_rng(SEED + 10 * dim)
+    sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nf, nw, d = sim.nf, sim.nw, dim
+    nb = be.neighbours(pos)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    kern, s = be.kernel, be.s
+    re, n0 = s.radii["gradient"], s.n0["gradient"]
+    w, wb = kern(r, re), kern(rb, re)
+    m = ops.moment_matrix(np, np.concatenate([i, j, bi]), np.concatenate([rij, rij, rib]), np.concatenate([r, r, rb]),
+                          np.concatenate([w, w, wb]), n0, d, nf)
+    c = ops.correction_matrix(np, m, CORRECTION_MIN_DET)
+    _close(be.correction_matrix(nb), c)
+    p_b = np.concatenate([p_fw[nf:], p_dummy])
+    t = ops.pressure_gradient_pair(np, rij, r, w, p_fw[j] - p_fw[i], n0, d)
+    plain = (ops.scatter_add(np, i, t, nf) + ops.scatter_add(np, j, t, nf)
+             + ops.scatter_add(np, bi, ops.pressure_gradient_pair(np, rib, rb, wb, p_b[bj] - p_fw[bi], n0, d), nf))
+    g, _ = be.pressure_gradient(nb, p_fw, p_dummy, "corrected")
+    _close(g, np.einsum("nkl,nl->nk", c, plain))
+    p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_fw[j], p_fw[i], bi, wb > 0, p_b[bj])
+    t_i = ops.pressure_gradient_pair(np, rij, r, w, p_fw[j] - p_min[i], n0, d)
+    t_j = ops.pressure_gradient_pair(np, rij, r, w, p_fw[i] - p_min[j], n0, d)
+    plain = (ops.scatter_add(np, i, t_i, nf) - ops.scatter_add(np, j, t_j, nf)
+             + ops.scatter_add(np, bi, ops.pressure_gradient_pair(np, rib, rb, wb, p_b[bj] - p_min[bi], n0, d), nf))
+    g, _ = be.pressure_gradient(nb, p_fw, p_dummy, "corrected_min_pressure")
+    _close(g, np.einsum("nkl,nl->nk", c, plain))
+    # shifting vectors: <grad 1> (gradient radius) and the F-vector (number-density radius)
+    g1 = ops.gradient_of_one(np, i, j, rij, r, w, n0, d, nf) + (d / n0) * ops.scatter_add(
+        np, bi, rib * (wb / rb ** 2)[:, None], nf)
+    re_n, n0_n = s.radii["number_density"], s.n0["number_density"]
+    w_n, wb_n = kern(r, re_n), kern(rb, re_n)
+    f = ops.f_vector(np, i, j, rij, r, w_n, n0_n, d, nf) - (d / n0_n) * ops.scatter_add(
+        np, bi, rib * (wb_n / rb)[:, None], nf)
+    g1_be, f_be = be.shifting_vectors(nb)
+    _close(g1_be, g1)
+    _close(f_be, f)
+    # Dirichlet coupling: c sum_j W_ij P_j over fixed fluid neighbours, for kept fluid and wall rows
+    keep = rng.random(nf + nw) < 0.7
+    pf = rng.uniform(0, 100, nf)
+    re_l = s.radii["laplacian"]
+    cl = 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+    v = np.where(keep[:nf], 0.0, pf)
+    w_l, wb_l = kern(r, re_l), kern(rb, re_l)
+    wall = bj < nw
+    ref = np.concatenate([ops.scatter_add(np, i, w_l * v[j], nf) + ops.scatter_add(np, j, w_l * v[i], nf),
+                          ops.scatter_add(np, bj[wall], wb_l[wall] * v[bi[wall]], nw)]) * cl * keep
+    _close(be.dirichlet_coupling(nb, keep, pf), ref)
+    assert set(GRADIENT_MODELS) >= {"symmetric", "min_pressure", "corrected", "corrected_min_pressure"}

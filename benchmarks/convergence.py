@@ -1,0 +1,256 @@
+"""The accuracy targets of a convergent MPS, measured (2D, NumPy backend): free decay, rest, forced sway.
+
+Runs the solver directly on the 2D half-full horizontal cylinder (D = 0.47 m) unless said:
+
+* free decay from a 0.05 rad tilt on a spacing ladder (dt = 0.05 l0) and over three seeds of the
+  initial jitter at l0 = 0.01: f1 and the damping ratio zeta from a damped-sine fit of the liquid's
+  centre of mass, against linear theory (analysis.linear); the fitted order of the f1 error;
+* free decay at fills 0.2 and 0.8 (l0 = 0.01): the resonance against linear theory;
+* at rest for 1 s, cylinder and box (l0 = 0.01): mass against rho V, vertical wall-pressure force
+  and momentum-balance force against rho g V, lateral force, bottom pressure, rms speed against
+  0.01 sqrt(g h);
+* small-amplitude forced sway (A = 3 mm, fill 0.5, l0 = 0.01) at 0.8, 1.0, 1.5 Hz: the force
+  amplitude at the forcing frequency (least squares with the free oscillation at f1 beside it)
+  against ``sweepmps theory``;
+* forced sway at the reference amplitude (A = 0.015 m, 1.2 Hz): peak force (analysis.peaks) on a
+  spacing ladder and over three seeds at l0 = 0.01, and the raw force noise (rms of raw minus its
+  4 f low-pass) relative to the peak.
+
+``--old`` runs the defaults before the accuracy work instead (min_pressure gradient, no shifting,
+P = 0 on the surface particles, lattice walls, eq. 4 pair reading of the wall force).
+
+  PYTHONPATH=. python benchmarks/convergence.py --quick [--old]   # ~8 min each on 2 cores
+  PYTHONPATH=. python benchmarks/convergence.py [--old]           # l0 down to 0.005: ~1 h on 2 cores
+
+Writes benchmarks/results/convergence-<new|old>[-quick].json and prints a markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+ROOT = Path(__file__).resolve().parent.parent
+
+G = 9.81
+CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
+BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
+OLD = {"numerics": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+                    "wall_layout": "lattice"},
+       "output": {"wall_force": "pair_reaction"}}
+
+
+def _cfg(tank, numerics, excitation, old, interval=0.005):
+    from solver import config_from_dict
+    table = {"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
+             "numerics": {"dimension": 2, **numerics}, "output": {"interval": interval}}
+    if old:
+        table["numerics"].update(OLD["numerics"])
+        table["output"].update(OLD["output"])
+    return config_from_dict(table)
+
+
+def _run(cfg, on_sample=None):
+    from solver import InstabilityError, Simulation, make_backend
+    sim = Simulation(cfg, make_backend("numpy", quiet=True))
+    t0 = time.perf_counter()
+    err = None
+    try:
+        series = sim.run(on_sample=None if on_sample is None else (lambda s: on_sample(sim)))
+    except InstabilityError as exc:
+        series, err = exc.series, str(exc)
+    return sim, series.arrays(), time.perf_counter() - t0, err
+
+
+def _linear_f1(fill):
+    from analysis.linear import natural_frequencies
+    return float(natural_frequencies({"tank": {**CYL, "fill": fill}}, 1, antisymmetric_only=True)[0])
+
+
+def decay(spacing, seed, fill, old, t_end):
+    cfg = _cfg({**CYL, "fill": fill}, {"spacing": spacing, "dt": 0.05 * spacing, "t_end": t_end, "seed": seed},
+               {"initial_tilt": 0.05}, old)
+    yc = []
+    sim, a, wall, err = _run(cfg, lambda s: yc.append(float(s.pos[:, 0].mean())))
+    y = np.array(yc)
+    t = (np.arange(len(y)) + 1) * cfg.output.interval
+    f_lin = _linear_f1(fill)
+
+    def damped(t, amp, zeta, f, ph, off):
+        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
+
+    try:
+        p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
+        f1, zeta = float(p[2]), float(p[1])
+    except Exception:   # noqa: BLE001 -- a failed fit is a result (nan)
+        f1 = zeta = float("nan")
+    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "n_fluid": sim.nf, "f1_hz": f1,
+            "f1_linear_hz": f_lin, "f1_error": f1 / f_lin - 1, "damping_ratio": zeta, "wall_s": wall,
+            "steps": sim.steps, "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
+
+
+def rest(tank, old):
+    cfg = _cfg(tank, {"spacing": 0.01, "dt": 5e-4, "t_end": 1.0}, {}, old)
+    sim, a, wall, err = _run(cfg)
+    late = a["time"] > 0.6
+    weight = 1000.0 * G * sim.scene.liquid_volume()
+    probe = sim.particles.positions[np.asarray(sim.probe_index)[0]]
+    p_ref = 1000.0 * G * (sim.scene.z_fill - probe[:, -1].mean())
+    return {"kind": "rest", "tank": tank["shape"], "mass_error": sim.liquid_mass / (1000.0 * sim.scene.liquid_volume()) - 1,
+            "fz_wall_error": float(-a["force"][late, 2].mean() / weight - 1),
+            "fz_momentum_error": float(-a["force_momentum"][late, 2].mean() / weight - 1),
+            "fy_wall_over_weight": float(a["force"][late, 1].mean() / weight),
+            "bottom_pressure_error": float(a["probe_pressure"][late, 0].mean() / p_ref - 1),
+            "rms_speed_over_sqrt_gh": float(math.sqrt(2 * a["kinetic_energy"][late].mean() / sim.liquid_mass)
+                                            / math.sqrt(G * sim.scene.fill_depth)),
+            "wall_s": wall, "error": err}
+
+
+def forced_small(frequency, old, t_end):
+    from analysis.linear import force_amplitude
+    amp = 0.003
+    cfg = _cfg(CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": t_end},
+               {"amplitude": amp, "frequency": frequency, "ramp_periods": 1.0}, old)
+    sim, a, wall, err = _run(cfg)
+    t, fy = a["time"], a["force"][:, 1]
+    m = t > 2.0
+    t, fy = t[m], fy[m]
+    w = 2 * math.pi * frequency
+    f_lin = _linear_f1(0.5)
+    best = None
+    for w1 in 2 * math.pi * f_lin * np.linspace(0.95, 1.05, 41):   # the free oscillation beside the forced one
+        basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.sin(w1 * t), np.cos(w1 * t), np.ones_like(t)])
+        coef, res, *_ = np.linalg.lstsq(basis, fy, rcond=None)
+        r = float(np.sum((basis @ coef - fy) ** 2))
+        if best is None or r < best[0]:
+            best = (r, coef)
+    measured = float(math.hypot(best[1][0], best[1][1]))
+    theory = float(force_amplitude({"tank": CYL}, frequency, amp))
+    return {"kind": "forced_small", "frequency": frequency, "amplitude": amp, "force_amplitude_n": measured,
+            "linear_force_amplitude_n": theory, "force_error": measured / theory - 1, "wall_s": wall, "error": err}
+
+
+def forced_reference(spacing, seed, old, t_end):
+    from analysis.peaks import lowpass, peak_force
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": 0.05 * spacing, "t_end": t_end, "seed": seed},
+               {"amplitude": 0.015, "frequency": 1.2}, old)
+    sim, a, wall, err = _run(cfg)
+    t, fy = a["time"], a["force"][:, 1]
+    pk = peak_force(t, fy, 1.2) if len(t) > 10 else float("nan")
+    noise = float(np.sqrt(np.mean((fy - lowpass(t, fy, 4 * 1.2)) ** 2))) if len(t) > 10 else float("nan")
+    return {"kind": "forced_reference", "spacing": spacing, "seed": seed, "peak_force_n": pk,
+            "noise_rms_n": noise, "noise_over_peak": noise / pk, "wall_s": wall,
+            "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
+
+
+def one(task):
+    name, kwargs = task
+    try:
+        return {**globals()[name](**kwargs), "task": name}
+    except Exception as exc:   # noqa: BLE001 -- an unstable or failed run is a result too
+        return {"kind": name, **{k: v for k, v in kwargs.items() if k != "old"}, "error": f"{type(exc).__name__}: {exc}"}
+
+
+def fit_order(h, err):
+    h, err = np.asarray(h, float), np.abs(np.asarray(err, float))
+    ok = np.isfinite(err) & (err > 0)
+    return float(np.polyfit(np.log(h[ok]), np.log(err[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
+
+
+def summarise(rows):
+    pct = lambda v: f"{100 * v:+.2f} %" if v is not None and math.isfinite(v) else "-"  # noqa: E731
+    out = []
+    ladder = sorted((r for r in rows if r["kind"] == "decay" and r["seed"] == 12345 and r["fill"] == 0.5
+                     and "f1_error" in r), key=lambda r: -r["spacing"])
+    out.append("| l0 [m] | fluid particles | f1 error | damping ratio | ms per step |")
+    out.append("| --- | --- | --- | --- | --- |")
+    for r in ladder:
+        out.append(f"| {r['spacing']:g} | {r['n_fluid']} | {pct(r['f1_error'])} | {100 * r['damping_ratio']:.2f} % | "
+                   f"{r['ms_per_step']:.2f} |" + (f" stopped: {r['error'][:60]}" if r.get("error") else ""))
+    order = fit_order([r["spacing"] for r in ladder], [r["f1_error"] for r in ladder])
+    out.append(f"\nFitted order of |f1 error| in l0: {order:.2f}")
+    seeds = [r for r in rows if r["kind"] == "decay" and r["spacing"] == 0.01 and r["fill"] == 0.5 and "f1_error" in r]
+    if seeds:
+        e = np.array([r["f1_error"] for r in seeds])
+        out.append(f"Three seeds at l0 = 0.01: f1 error {', '.join(pct(v) for v in e)}; spread {100 * np.ptp(e):.2f} %; "
+                   f"damping {', '.join(f'{100 * r['damping_ratio']:.2f} %' for r in seeds)}")
+    for r in rows:
+        if r["kind"] == "decay" and r["fill"] != 0.5:
+            out.append(f"Fill {r['fill']}: f1 {r['f1_hz']:.4f} Hz against {r['f1_linear_hz']:.4f} Hz ({pct(r['f1_error'])}), "
+                       f"damping {100 * r['damping_ratio']:.2f} %")
+    out.append("\n| at rest | mass vs rho V | Fz wall pressures | Fz momentum | Fy / weight | bottom pressure | rms speed / sqrt(g h) |")
+    out.append("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        if r["kind"] == "rest" and "fz_wall_error" in r:
+            out.append(f"| {r['tank']} | {pct(r['mass_error'])} | {pct(r['fz_wall_error'])} | {pct(r['fz_momentum_error'])} | "
+                       f"{r['fy_wall_over_weight']:+.4f} | {pct(r['bottom_pressure_error'])} | {r['rms_speed_over_sqrt_gh']:.4f} |")
+    out.append("\n| forced, A = 3 mm | f [Hz] | force amplitude [N] | linear theory [N] | error |")
+    out.append("| --- | --- | --- | --- | --- |")
+    for r in rows:
+        if r["kind"] == "forced_small" and "force_error" in r:
+            out.append(f"| | {r['frequency']:g} | {r['force_amplitude_n']:.2f} | {r['linear_force_amplitude_n']:.2f} | "
+                       f"{pct(r['force_error'])} |")
+    out.append("\n| forced, A = 15 mm, 1.2 Hz | l0 [m] | seed | peak [N] | noise rms [N] | noise / peak | ms per step |")
+    out.append("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        if r["kind"] == "forced_reference" and "peak_force_n" in r:
+            out.append(f"| | {r['spacing']:g} | {r['seed']} | {r['peak_force_n']:.1f} | {r['noise_rms_n']:.1f} | "
+                       f"{100 * r['noise_over_peak']:.1f} % | {r['ms_per_step']:.2f} |"
+                       + (f" stopped: {r['error'][:50]}" if r.get("error") else ""))
+    pk = [r["peak_force_n"] for r in rows if r["kind"] == "forced_reference" and r.get("spacing") == 0.01
+          and math.isfinite(r.get("peak_force_n", float("nan")))]
+    if len(pk) > 1:
+        out.append(f"\nPeak spread over seeds at l0 = 0.01: {100 * np.ptp(pk) / np.mean(pk):.1f} % of the mean")
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--old", action="store_true", help="the defaults before the accuracy work")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args(argv)
+    old = args.old
+    if args.quick:
+        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.015, 0.0125, 0.01], 4.0, 6.0, [0.02, 0.01]
+    else:
+        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.0125, 0.01, 0.007, 0.005], 6.0, 8.0, \
+            [0.02, 0.0125, 0.01, 0.007]
+    tasks = [("decay", {"spacing": s, "seed": 12345, "fill": 0.5, "old": old, "t_end": decay_end}) for s in spacings]
+    tasks += [("decay", {"spacing": 0.01, "seed": k, "fill": 0.5, "old": old, "t_end": decay_end}) for k in (1, 2)]
+    tasks += [("decay", {"spacing": 0.01, "seed": 12345, "fill": f, "old": old, "t_end": decay_end}) for f in (0.2, 0.8)]
+    tasks += [("rest", {"tank": t, "old": old}) for t in (CYL, BOX)]
+    tasks += [("forced_small", {"frequency": f, "old": old, "t_end": forced_end}) for f in (0.8, 1.0, 1.5)]
+    tasks += [("forced_reference", {"spacing": s, "seed": 12345, "old": old, "t_end": forced_end}) for s in ref_spacings]
+    tasks += [("forced_reference", {"spacing": 0.01, "seed": k, "old": old, "t_end": forced_end}) for k in (1, 2)]
+    tasks.sort(key=lambda t: t[1].get("spacing", 0.01))     # the longest first
+    rows = []
+    with ProcessPoolExecutor(args.jobs) as pool:
+        for r in pool.map(one, tasks):
+            rows.append(r)
+            print(json.dumps(r, default=float), flush=True)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    label = ("old" if old else "new") + ("-quick" if args.quick else "")
+    table = summarise(rows)
+    out = {"benchmark": "convergence", "label": label, "commit": commit, "date": time.strftime("%Y-%m-%d"),
+           "rows": rows, "table": table}
+    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(json.dumps(out, indent=1, default=float))
+    print("\n" + table + f"\n\nwrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    sys.exit(main())
