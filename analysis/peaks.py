@@ -239,3 +239,25 @@ def period_peaks(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0, to
         st.first_peak = float(arr[:, 1].mean())
         st.second_peak = float(arr[:, 3].mean())
     return st
+
+
+def harmonic_amplitude(time, signal, frequency, free_frequency, *, t_start=0.0, search=0.05):
+    """Amplitude of the ``frequency`` [Hz] component of a forced response with a free oscillation beside it.
+
+    A weakly damped tank keeps ringing at its own natural frequency after the start, so a single
+    sine fit at the forcing frequency is biased.  Least squares on
+    [sin wt, cos wt, sin w1 t, cos w1 t, 1] over t >= ``t_start``, with w1 searched within
+    +-``search`` of 2 pi ``free_frequency`` (41 values); returns the forced amplitude (units of signal).
+    """
+    t, x = np.asarray(time, float), np.asarray(signal, float)
+    m = (t >= t_start) & np.isfinite(x)
+    t, x = t[m], x[m]
+    w = 2 * np.pi * frequency
+    best = None
+    for w1 in 2 * np.pi * free_frequency * np.linspace(1 - search, 1 + search, 41):
+        basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.sin(w1 * t), np.cos(w1 * t), np.ones_like(t)])
+        coef = np.linalg.lstsq(basis, x, rcond=None)[0]
+        r = float(np.sum((basis @ coef - x) ** 2))
+        if best is None or r < best[0]:
+            best = (r, coef)
+    return float(np.hypot(best[1][0], best[1][1]))

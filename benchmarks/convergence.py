@@ -9,15 +9,17 @@ Runs the solver directly on the 2D half-full horizontal cylinder (D = 0.47 m) un
 * at rest for 1 s, cylinder and box (l0 = 0.01): mass against rho V, vertical wall-pressure force
   and momentum-balance force against rho g V, lateral force, bottom pressure, rms speed against
   0.01 sqrt(g h);
-* small-amplitude forced sway (A = 3 mm, fill 0.5, l0 = 0.01) at 0.8, 1.0, 1.5 Hz: the force
-  amplitude at the forcing frequency (least squares with the free oscillation at f1 beside it)
+* small-amplitude forced sway (A = 5 mm, ramped over 3 periods, l0 = 0.01) at 0.8, 1.0, 1.5 Hz: the force
+  amplitude at the forcing frequency over the second half of the run (least squares with the free
+  oscillation at f1 beside it)
   against ``sweepmps theory``;
 * forced sway at the reference amplitude (A = 0.015 m, 1.2 Hz): peak force (analysis.peaks) on a
   spacing ladder and over three seeds at l0 = 0.01, and the raw force noise (rms of raw minus its
   4 f low-pass) relative to the peak.
 
 ``--old`` runs the defaults before the accuracy work instead (min_pressure gradient, no shifting,
-P = 0 on the surface particles, lattice walls, eq. 4 pair reading of the wall force).
+P = 0 on the surface particles, lattice walls, plain wall rows, eq. 4 pair reading of the wall force;
+the particle mass from the exact volume in both).
 
   PYTHONPATH=. python benchmarks/convergence.py --quick [--old]   # ~8 min each on 2 cores
   PYTHONPATH=. python benchmarks/convergence.py [--old]           # l0 down to 0.005: ~1 h on 2 cores
@@ -45,7 +47,7 @@ G = 9.81
 CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
 BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
 OLD = {"numerics": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
-                    "wall_layout": "lattice"},
+                    "wall_layout": "lattice", "wall_rows": "plain"},
        "output": {"wall_force": "pair_reaction"}}
 
 
@@ -117,23 +119,12 @@ def rest(tank, old):
 
 def forced_small(frequency, old, t_end):
     from analysis.linear import force_amplitude
-    amp = 0.003
+    amp = 0.005
     cfg = _cfg(CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": t_end},
-               {"amplitude": amp, "frequency": frequency, "ramp_periods": 1.0}, old)
+               {"amplitude": amp, "frequency": frequency, "ramp_periods": 3.0}, old)
     sim, a, wall, err = _run(cfg)
-    t, fy = a["time"], a["force"][:, 1]
-    m = t > 2.0
-    t, fy = t[m], fy[m]
-    w = 2 * math.pi * frequency
-    f_lin = _linear_f1(0.5)
-    best = None
-    for w1 in 2 * math.pi * f_lin * np.linspace(0.95, 1.05, 41):   # the free oscillation beside the forced one
-        basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.sin(w1 * t), np.cos(w1 * t), np.ones_like(t)])
-        coef, res, *_ = np.linalg.lstsq(basis, fy, rcond=None)
-        r = float(np.sum((basis @ coef - fy) ** 2))
-        if best is None or r < best[0]:
-            best = (r, coef)
-    measured = float(math.hypot(best[1][0], best[1][1]))
+    from analysis.peaks import harmonic_amplitude
+    measured = harmonic_amplitude(a["time"], a["force"][:, 1], frequency, _linear_f1(0.5), t_start=0.5 * t_end)
     theory = float(force_amplitude({"tank": CYL}, frequency, amp))
     return {"kind": "forced_small", "frequency": frequency, "amplitude": amp, "force_amplitude_n": measured,
             "linear_force_amplitude_n": theory, "force_error": measured / theory - 1, "wall_s": wall, "error": err}
@@ -181,8 +172,9 @@ def summarise(rows):
     seeds = [r for r in rows if r["kind"] == "decay" and r["spacing"] == 0.01 and r["fill"] == 0.5 and "f1_error" in r]
     if seeds:
         e = np.array([r["f1_error"] for r in seeds])
+        damping = ", ".join(f"{100 * r['damping_ratio']:.2f} %" for r in seeds)
         out.append(f"Three seeds at l0 = 0.01: f1 error {', '.join(pct(v) for v in e)}; spread {100 * np.ptp(e):.2f} %; "
-                   f"damping {', '.join(f'{100 * r['damping_ratio']:.2f} %' for r in seeds)}")
+                   f"damping {damping}")
     for r in rows:
         if r["kind"] == "decay" and r["fill"] != 0.5:
             out.append(f"Fill {r['fill']}: f1 {r['f1_hz']:.4f} Hz against {r['f1_linear_hz']:.4f} Hz ({pct(r['f1_error'])}), "
@@ -193,7 +185,7 @@ def summarise(rows):
         if r["kind"] == "rest" and "fz_wall_error" in r:
             out.append(f"| {r['tank']} | {pct(r['mass_error'])} | {pct(r['fz_wall_error'])} | {pct(r['fz_momentum_error'])} | "
                        f"{r['fy_wall_over_weight']:+.4f} | {pct(r['bottom_pressure_error'])} | {r['rms_speed_over_sqrt_gh']:.4f} |")
-    out.append("\n| forced, A = 3 mm | f [Hz] | force amplitude [N] | linear theory [N] | error |")
+    out.append("\n| forced, A = 5 mm | f [Hz] | force amplitude [N] | linear theory [N] | error |")
     out.append("| --- | --- | --- | --- | --- |")
     for r in rows:
         if r["kind"] == "forced_small" and "force_error" in r:
@@ -221,9 +213,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     old = args.old
     if args.quick:
-        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.015, 0.0125, 0.01], 4.0, 6.0, [0.02, 0.01]
+        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.015, 0.0125, 0.01], 8.0, 8.0, [0.02, 0.01]
     else:
-        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.0125, 0.01, 0.007, 0.005], 6.0, 8.0, \
+        spacings, decay_end, forced_end, ref_spacings = [0.02, 0.0125, 0.01, 0.007, 0.005], 8.0, 10.0, \
             [0.02, 0.0125, 0.01, 0.007]
     tasks = [("decay", {"spacing": s, "seed": 12345, "fill": 0.5, "old": old, "t_end": decay_end}) for s in spacings]
     tasks += [("decay", {"spacing": 0.01, "seed": k, "fill": 0.5, "old": old, "t_end": decay_end}) for k in (1, 2)]

@@ -45,12 +45,18 @@ PHASES = {"neighbours": "neighbour search", "number_density": "density+surface",
           "pressure_gradient": "pressure gradient"}
 
 
+# --models old: the defaults before the accuracy work (the baseline of gpu-h100.json at e07be36)
+OLD_MODELS = ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero", "wall_layout": "lattice",
+               "wall_rows": "plain"}, {"wall_force": "pair_reaction"})
+MODELS = {"numerics": {}, "output": {}}
+
+
 def reference_cfg(dim, precision="float64"):
     from solver.config import config_from_dict
     return config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
                              "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 1e3,
-                                          "precision": precision},
-                             "output": {"interval": 0.005}})
+                                          "precision": precision, **MODELS["numerics"]},
+                             "output": {"interval": 0.005, **MODELS["output"]}})
 
 
 def commit_id():
@@ -409,7 +415,7 @@ def card_slug(name):
 
 def write(res, args):
     text = json.dumps(res, indent=2, default=float)
-    name = f"gpu-{res['card']}.json"
+    name = f"gpu-{res['card']}{'-old-models' if res.get('models') == 'old' else ''}.json"
     for d in (args.out, os.path.join(ROOT, "benchmarks", "results")):
         try:
             os.makedirs(d, exist_ok=True)
@@ -470,6 +476,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--table", metavar="JSON", help="print the markdown tables of a result file and exit")
     ap.add_argument("--cases", default="2d,3d")
+    ap.add_argument("--models", choices=("new", "old"), default="new",
+                    help="old: the solver's defaults before the accuracy work, for a before/after in one call")
     ap.add_argument("--t2d", type=float, default=2.0, help="2D: simulated time before the timed steps [s]")
     ap.add_argument("--steps2d", type=int, default=1000)
     ap.add_argument("--np-steps3d", type=int, default=3)
@@ -480,6 +488,8 @@ def main(argv=None):
     ap.add_argument("--cap", type=float, default=90.0, help="seconds per timed part")
     ap.add_argument("--out", default=os.environ.get("OUT", "."))
     args = ap.parse_args(argv)
+    if args.models == "old":
+        MODELS["numerics"], MODELS["output"] = dict(OLD_MODELS[0]), dict(OLD_MODELS[1])
     if args.table:
         with open(args.table) as f:
             print(markdown(json.load(f)))
@@ -489,7 +499,7 @@ def main(argv=None):
     from solver.backend import make_backend
 
     be = make_backend("cupy")
-    res = {"card": card_slug(be.device_name), "device_name": be.device_name, "commit": commit_id(),
+    res = {"card": card_slug(be.device_name), "models": args.models, "device_name": be.device_name, "commit": commit_id(),
            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
            "host_cpu": cpu_model(), "host_cpus": os.cpu_count(),
            "omp_num_threads": os.environ.get("OMP_NUM_THREADS", "unset"),

@@ -40,30 +40,32 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
 F_CYL = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
 F_BOX = math.sqrt(G * math.pi / 0.4 * math.tanh(math.pi / 0.4 * 0.2)) / (2 * math.pi)
 
-COMBOS = [
-    {"gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
-    {"gradient_model": "symmetric", "initial_jitter": 0.25, "settle_time": 0.1},
-    {"gradient_model": "min_pressure", "initial_jitter": 0.0, "settle_time": 0.0},
-    {"gradient_model": "min_pressure", "initial_jitter": 0.25, "settle_time": 0.0},
-    {"gradient_model": "min_pressure", "initial_jitter": 0.25, "settle_time": 0.1},
+OLD = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero", "wall_layout": "lattice",
+       "wall_rows": "plain"}
+COMBOS = [   # (label, numerics overrides, output overrides)
+    ("eq. 4 as written", {**OLD, "gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
+     {"wall_force": "pair_reaction"}),
+    ("old defaults (min_pressure)", OLD, {"wall_force": "pair_reaction"}),
+    ("new defaults", {}, {}),
 ]
 
 
-def _sim(tank, numerics, excitation):
+def _sim(tank, numerics, excitation, output=None):
     from solver import Simulation, config_from_dict, make_backend
     cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
-                            "numerics": {"dimension": 2, **numerics}, "output": {"interval": 0.005}})
+                            "numerics": {"dimension": 2, **numerics}, "output": {"interval": 0.005, **(output or {})}})
     return Simulation(cfg, make_backend("numpy", quiet=True))
 
 
-def rest(tank, numerics):
-    sim = _sim(tank, {**numerics, "t_end": 1.0}, {})
+def rest(tank, numerics, output):
+    sim = _sim(tank, {**numerics, "t_end": 1.0}, {}, output)
     t0 = time.perf_counter()
     a = sim.run().arrays()
     late = a["time"] > 0.8
     probe = sim.particles.positions[sim.probe_index[0]]
     p_ref = 1000 * G * (sim.scene.z_fill - probe[:, -1].mean())
     return {"fz_error": float(-a["force"][late, 2].mean() / (sim.liquid_mass * G) - 1),
+            "mass_error": float(sim.liquid_mass / (1000 * sim.scene.liquid_volume()) - 1),
             "fz_momentum_error": float(-a["force_momentum"][late, 2].mean() / (sim.liquid_mass * G) - 1),
             "bottom_pressure_error": float(a["probe_pressure"][late, 0].mean() / p_ref - 1),
             "rms_speed_end": float(math.sqrt(2 * a["kinetic_energy"][-1] / sim.liquid_mass)),
@@ -71,8 +73,8 @@ def rest(tank, numerics):
             "wall_s": time.perf_counter() - t0}
 
 
-def decay(tank, numerics, f_theory, tilt=0.1):
-    sim = _sim(tank, {**numerics, "t_end": 2.5}, {"initial_tilt": tilt})
+def decay(tank, numerics, output, f_theory, tilt=0.1):
+    sim = _sim(tank, {**numerics, "t_end": 2.5}, {"initial_tilt": tilt}, output)
     ycm = []
     sim.run(on_sample=lambda s: ycm.append(float(sim.pos[:, 0].mean())))
     t = (np.arange(len(ycm)) + 1) * 0.005
@@ -86,20 +88,20 @@ def decay(tank, numerics, f_theory, tilt=0.1):
 
 
 def one(task):
-    kind, combo, spacing = task
+    kind, (label, combo, output), spacing = task
     numerics = {"spacing": spacing, "dt": 0.05 * spacing, **combo}
     try:
         if kind == "rest_cylinder":
-            out = rest(CYL, numerics)
+            out = rest(CYL, numerics, output)
         elif kind == "rest_box":
-            out = rest({**BOX, "height": 0.3}, numerics)
+            out = rest({**BOX, "height": 0.3}, numerics, output)
         elif kind == "decay_cylinder":
-            out = decay(CYL, numerics, F_CYL, tilt=0.15)
+            out = decay(CYL, numerics, output, F_CYL, tilt=0.15)
         else:
-            out = decay(BOX, numerics, F_BOX)
+            out = decay(BOX, numerics, output, F_BOX)
     except Exception as exc:  # an unstable combination is a result too
         out = {"error": f"{type(exc).__name__}: {exc}"}
-    return kind, combo, spacing, out
+    return kind, label, spacing, out
 
 
 def main():
@@ -113,31 +115,24 @@ def main():
              for k in ("decay_cylinder", "decay_box", "rest_cylinder", "rest_box")]
     rows = {}
     with ProcessPoolExecutor(args.jobs) as pool:
-        for kind, combo, spacing, out in pool.map(one, tasks):
-            rows.setdefault((combo["gradient_model"], combo["initial_jitter"], combo["settle_time"], spacing),
-                            {})[kind] = out
+        for kind, label, spacing, out in pool.map(one, tasks):
+            rows.setdefault((label, spacing), {})[kind] = out
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    hdr = (f"{'gradient':13s} {'jitter':>6s} {'settle':>6s} {'l0':>6s} | {'f1 cyl':>8s} {'f1 box':>8s} | {'Fz cyl':>7s} {'Fz box':>7s} "
+    hdr = (f"{'models':28s} {'l0':>6s} | {'f1 cyl':>8s} {'f1 box':>8s} | {'Fz cyl':>7s} {'Fz box':>7s} "
            f"{'Pb cyl':>7s} {'Pb box':>7s} {'v_rms cyl':>9s}")
     print(hdr)
     print("-" * len(hdr))
     fmt = lambda d, k: f"{100 * d[k]:+7.1f}%" if k in d else "   fail "  # noqa: E731
     table = []
-    for (grad, jit, settle, s), r in rows.items():
+    for (label, s), r in rows.items():
         dc, db, rc, rb = (r.get(k, {}) for k in ("decay_cylinder", "decay_box", "rest_cylinder", "rest_box"))
-        print(f"{grad:13s} {jit:6.2f} {settle:6.2f} {s:6.3f} | {fmt(dc, 'f1_error')} {fmt(db, 'f1_error')} | {fmt(rc, 'fz_error')} "
+        print(f"{label:28s} {s:6.3f} | {fmt(dc, 'f1_error')} {fmt(db, 'f1_error')} | {fmt(rc, 'fz_error')} "
               f"{fmt(rb, 'fz_error')} {fmt(rc, 'bottom_pressure_error')} {fmt(rb, 'bottom_pressure_error')} "
               f"{rc.get('rms_speed_end', float('nan')):9.4f}")
-        table.append({"gradient_model": grad, "initial_jitter": jit, "settle_time": settle, "spacing": s, **{k: v for k, v in r.items()}})
+        table.append({"models": label, "spacing": s, **{k: v for k, v in r.items()}})
     out = {"host": socket.gethostname(), "machine": platform.processor() or platform.machine(), "commit": commit,
            "date": time.strftime("%Y-%m-%d"), "f1_theory_cylinder": F_CYL, "f1_theory_box": F_BOX, "rows": table}
     path = Path(__file__).parent / "results" / "validation-cpu.json"
-    if path.exists():  # keep the rows of combinations not run this time
-        old = json.loads(path.read_text()).get("rows", [])
-        keys = {(r["gradient_model"], r["initial_jitter"], r.get("settle_time", 0.0), r["spacing"]) for r in table}
-        table = [r for r in old if (r["gradient_model"], r["initial_jitter"], r.get("settle_time", 0.0),
-                                    r["spacing"]) not in keys] + table
-        out["rows"] = table
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(out, indent=1))
     print(f"wrote {path}")

@@ -139,6 +139,12 @@ class NumpyBackend(Backend):
         w_l = self.kernel(r[both], s.radii["laplacian"])
         nz = w_l > 0
         self.ww_i, self.ww_j, self.ww_w = a[both][nz].astype(np.int32), b[both][nz].astype(np.int32), w_l[nz]
+        # sum_j W_ij (r_w - r_j) over wall neighbours (the static part of wall_moment)
+        d_ww = self.boundary_positions[self.ww_i] - self.boundary_positions[self.ww_j]   # r_a - r_b, pair (a, b)
+        self.wall_static_moment = np.zeros((nw, s.dimension))
+        for c in range(s.dimension):
+            self.wall_static_moment[:, c] = (np.bincount(self.ww_i, self.ww_w * d_ww[:, c], minlength=nw)
+                                             - np.bincount(self.ww_j, self.ww_w * d_ww[:, c], minlength=nw))
 
     # ------------------------------------------------------------- neighbours
     def _rebuild(self, pos):
@@ -277,6 +283,22 @@ class NumpyBackend(Backend):
         """Whether each wall particle has a fluid particle within the Laplacian radius, shape (Nw,)."""
         k = nb.n_fw
         return np.bincount(nb.fb.j[:k], self._w(nb.fb, "laplacian")[:k], minlength=self.nw) > 0
+
+    def laplacian_coefficient(self) -> float:
+        """c = 2D / (n0 lambda0) of eq. 5 [1/m^2], the factor of every PPE matrix entry."""
+        return 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+
+    def wall_moment(self, nb: Neighbours):
+        """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours (Laplacian radius) [m], (Nw, D).
+
+        The wall-wall part is static (set up once); the fluid part changes each step.
+        """
+        nw, k = self.nw, nb.n_fw
+        wb = self._w(nb.fb, "laplacian")[:k]
+        out = np.empty((nw, self.dim))
+        for c in range(self.dim):
+            out[:, c] = self.wall_static_moment[:, c] + np.bincount(nb.fb.j[:k], wb * nb.fb.rij[:k, c], minlength=nw)
+        return out
 
     def dirichlet_coupling(self, nb: Neighbours, keep, p_fluid):
         """c sum_j W_ij P_j over the fixed (not kept) fluid neighbours j of each kept fluid or wall row, (Nf + Nw,).

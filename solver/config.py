@@ -136,6 +136,9 @@ class NumericsConfig:
     wall_layout: str = _f("conformal", "-", "Wall and dummy particles of a cylinder: 'conformal' (rings half a "
                           "spacing apart behind the curved surface) or 'lattice' (the fluid's lattice sites).",
                           choices=("conformal", "lattice"))
+    wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
+                        ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
+                        "the reference).", choices=("hydrostatic", "plain"))
     boundary_model: str = _f("hydrostatic_dummy", "-",
                              "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")
     stabiliser: str = _f("collision", "-", "Guard against too-close pairs; see solver.stabilisers.STABILISERS.")

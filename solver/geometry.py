@@ -200,9 +200,10 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
     fluid = (phi < 0) & in_liquid
     wall_p, dummy_p = p[(phi >= 0) & (phi < l0)], p[(phi >= l0) & (phi < thickness)]
     full = p[phi < 0]   # the lattice of a full tank: the reference neighbourhood of the wall particles
+    fluid_p = p[fluid]
     if scene.name == "horizontal_cylinder" and n.wall_layout == "conformal":
         wall_p, dummy_p, full = _conformal_cylinder_walls(scene, p, phi, axes, l0, thickness)
-    fluid_p = p[fluid]
+        fluid_p = _fill_curved_edge(scene, p, phi, in_liquid, l0)
     jitter = n.initial_jitter
     if jitter > 0:
         # a seeded disorder of the fluid lattice: the same case always starts the same way
@@ -212,7 +213,29 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
         fluid_p = np.where(inside[:, None], moved, fluid_p)
     order = [fluid_p, wall_p, dummy_p]
     kinds = np.concatenate([np.full(len(a), k, np.int8) for k, a in zip((FLUID, WALL, DUMMY), order)])
-    return ParticleSet(np.concatenate(order), kinds, int(fluid.sum()), len(wall_p), len(dummy_p), full)
+    return ParticleSet(np.concatenate(order), kinds, len(fluid_p), len(wall_p), len(dummy_p), full)
+
+
+def _fill_curved_edge(scene: Scene, p, phi, in_liquid, l0: float):
+    """Fluid sites of a cylinder whose count times l0^D is the liquid's exact volume.
+
+    The sites inside the circle hold about 1 % less than the circle's area at l0 = 0.01 (the staircase
+    edge); behind conformal walls that liquid would spread and its level sink (by 2.3 mm at rest).  So
+    the lattice sites just outside the surface (0 <= phi < l0/2), nearest first, are taken too until
+    there are round(V / l0^D), and every site closer than l0/4 to the surface is moved inward along
+    the normal to l0/4.
+    """
+    target = int(round(scene.liquid_volume() / (l0 ** scene.dimension * scene.force_scale)))
+    inside = in_liquid & (phi < 0)
+    band = np.flatnonzero(in_liquid & (phi >= 0) & (phi < 0.5 * l0))
+    extra = band[np.argsort(phi[band], kind="stable")[:max(target - np.count_nonzero(inside), 0)]]
+    q = np.concatenate([p[inside], p[extra]])
+    phi_q = scene.signed_distance(q)
+    near = phi_q > -0.25 * l0
+    if near.any():
+        normal = scene.outward_normal(q[near], 1e-3 * l0)
+        q[near] -= (phi_q[near] + 0.25 * l0)[:, None] * normal
+    return q
 
 
 def _conformal_cylinder_walls(scene: Scene, p, phi, axes, l0: float, thickness: float):

@@ -11,8 +11,7 @@ re-interpolated: the shift is O(A l0^2 |grad 1|), well below l0 per step).
 * ``none``    -- no shifting.
 * ``fickian`` -- Lind et al. (2012), in the MPS form of Khayyer et al. (2017):
   dr_i = -A l0^2 <grad 1>_i, tangential only where n*_i < f_vector_density_limit n0
-  (the free surface and the layer below it), normal F_i/|F_i|, and none where n*_i < beta n0
-  (splashes and the tip of a surge front, whose few neighbours would push them on).
+  (the free surface and the layer below it), normal F_i/|F_i|.
 """
 
 from __future__ import annotations
@@ -35,7 +34,5 @@ def fickian(backend, nb, vectors, surface, number_density, n0, numerics, l0):
     grad_one, f = vectors
     normal = f / xp.maximum(xp.sqrt(xp.sum(f * f, axis=1)), 1e-300)[:, None]
     near_surface = (number_density < numerics.f_vector_density_limit * n0).astype(grad_one.dtype)
-    sparse = (number_density < numerics.beta * n0)[:, None]   # splashes, jet tips: no shifting at all
-    dr = shifting_displacement(xp, grad_one, normal, near_surface, numerics.shifting_coefficient, l0,
-                               numerics.shifting_max * l0)
-    return xp.where(sparse, 0.0, dr)
+    return shifting_displacement(xp, grad_one, normal, near_surface, numerics.shifting_coefficient, l0,
+                                 numerics.shifting_max * l0)

@@ -260,6 +260,10 @@ class Simulation:
         # 4. PPE
         div = be.divergence(nb, u_star)
         b = self.source(div, n_star, n0, self.rho, dt, n.gamma) * keep
+        if n.wall_rows == "hydrostatic":
+            # wall rows: sum_j W_ij (P_w - P_j) = rho b . sum_j W_ij (r_w - r_j), the normal momentum balance
+            # at a wall at rest, instead of a zero normal gradient
+            b[nf:] += (self.rho * be.laplacian_coefficient()) * (be.wall_moment(nb) @ body) * keep[nf:]
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
         if p_surface is not None:
@@ -281,7 +285,7 @@ class Simulation:
         if shift is not None:
             pos_new += shift
         # 6. hard wall
-        pos_new, u_new = self._hard_wall(pos_new, u_new)
+        pos_new, u_new, penetration = self._hard_wall(pos_new, u_new)
         force = self.wall_force(xp, p[nf:], wall_sum, self.rho, body)
         if visc_wall is not None:
             force = force + self.mass * visc_wall
@@ -289,7 +293,7 @@ class Simulation:
         self.pos, self.vel, self.pressure, self.pressure_dummy = pos_new, u_new, p, p_dummy
         self.t += dt
         self.steps += 1
-        self.last = {"n_star": n_star, "keep": keep, "surface_fluid": surf_f}
+        self.last = {"n_star": n_star, "keep": keep, "surface_fluid": surf_f, "penetration": penetration}
         if not math.isfinite(res) or (iters >= n.cg_maxiter and res > 1e3 * n.cg_tol):
             raise InstabilityError(self.t, f"the PPE did not converge (residual {res:.3g} after {iters} iterations)",
                                    "reduce numerics.dt or check the configuration")
@@ -297,7 +301,11 @@ class Simulation:
                 "dt": dt}
 
     def _hard_wall(self, pos, vel):
-        """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity."""
+        """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity.
+
+        Also returns how far the deepest particle had got past the tank surface before the correction
+        [m] (a device scalar; negative when none reached it): what the pressure alone let through.
+        """
         xp = self.xp
         clearance = (self.cfg.numerics.wall_clearance + 1e-6) * self.l0
         phi = self.scene.signed_distance(pos, xp)
@@ -309,7 +317,7 @@ class Simulation:
             pos[idx] = p - ((phi[idx] + clearance)[:, None]) * normal
             vn = xp.sum(vel[idx] * normal, axis=1)
             vel[idx] = vel[idx] - (xp.maximum(vn, 0.0)[:, None]) * normal
-        return pos, vel
+        return pos, vel, phi.max()
 
     def check(self, dt: float) -> None:
         """Stop with a clear message on NaN, a particle outside the tank, a speed or Courant number over its limit."""

@@ -12,6 +12,8 @@ from scipy.spatial import cKDTree
 
 from solver.backend import StaticSetup
 from solver.backend_numpy import NumpyBackend, jacobi_pcg
+from solver.gradients import GRADIENT_MODELS
+from solver.kernels import KERNELS
 from solver.operators import lattice_constants
 
 cp = pytest.importorskip("cupy")
@@ -93,7 +95,7 @@ def compare_operators(ref, gpu, s, pos, rng):
     assert rel_err(written(gpu.divergence(nb_g, vel_g)), ref.divergence(nb_r, vel)) <= RTOL
     p_fw = rng.uniform(0, 1000, nf + nw)
     p_d = rng.uniform(0, 1000, nd)
-    for model in ("symmetric", "min_pressure"):
+    for model in GRADIENT_MODELS:
         g_g, gw_g = gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), model)
         g_r, gw_r = ref.pressure_gradient(nb_r, p_fw, p_d, model)
         assert rel_err(written(g_g), g_r) <= RTOL and rel_err(written(gw_g), gw_r) <= RTOL, model
@@ -108,7 +110,7 @@ def compare_operators(ref, gpu, s, pos, rng):
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("kernel", ["tian_wan", "koshizuka"])
 def test_operators_match_numpy(dim, kernel):
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(20262 + dim)
     s = random_scene(dim, rng, kernel)
     ref, gpu = backends(s)
     pos = s.positions[:s.n_fluid].copy()
@@ -127,6 +129,48 @@ def test_operators_match_numpy(dim, kernel):
     compare_operators(ref, gpu, s, pos3, rng)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_corrected_gradient_and_shifting_match_numpy(dim):
+    """Every gradient model, the corrective matrix, the shifting vectors, the Dirichlet coupling, the walls' moment."""
+    rng = np.random.default_rng(20261 + dim)
+    s = random_scene(dim, rng)
+    ref, gpu = backends(s)
+    nf, nw, nd = s.n_fluid, s.n_wall, s.n_dummy
+    pos = s.positions[:nf].copy()
+    # an isolated pair above the tank (outside every other particle's reach, inside the cell grid): a
+    # rank-1 moment matrix, so C_i falls back to the identity there
+    top = s.positions[:, -1].max() + 4.0 * L0
+    centre = s.positions.mean(axis=0)
+    pos[0], pos[1] = centre, centre + 0.6 * L0
+    pos[0, -1], pos[1, -1] = top, top + 0.7 * L0
+    nb_r, nb_g = ref.neighbours(pos), gpu.neighbours(cp.asarray(pos))
+    c_r = ref.correction_matrix(nb_r)
+    assert np.array_equal(c_r[0], np.eye(dim)) and np.array_equal(c_r[1], np.eye(dim))
+    assert not np.allclose(c_r[2:], np.eye(dim))
+    c_g = written(gpu.correction_matrix(nb_g))
+    assert rel_err(c_g, c_r) <= RTOL
+    p_fw = rng.uniform(0, 1000, nf + nw)
+    p_d = rng.uniform(0, 1000, nd)
+    for model, eps in [(m, e) for m in GRADIENT_MODELS for e in (1.0, 0.2)]:
+        g_g, gw_g = gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), model, eps)
+        g_r, gw_r = ref.pressure_gradient(nb_r, p_fw, p_d, model, eps)
+        assert rel_err(written(g_g), g_r) <= RTOL and rel_err(written(gw_g), gw_r) <= RTOL, (model, eps)
+        if model == "corrected":   # the pair's (P_j - P_i) terms, through C_i = I
+            assert np.all(np.abs(g_r[:2]).sum(axis=1) > 0)
+    with pytest.raises(ValueError):
+        gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), "nope")
+    for grad_r, grad_g in zip(ref.shifting_vectors(nb_r), gpu.shifting_vectors(nb_g)):
+        assert rel_err(written(grad_g), grad_r) <= RTOL
+    # Dirichlet coupling of fixed surface values into kept rows, and the walls' moment vector
+    keep = rng.random(nf + nw) < 0.8
+    p_s = rng.uniform(0, 100, nf)
+    cpl_g = gpu.dirichlet_coupling(nb_g, cp.asarray(keep), cp.asarray(p_s))
+    cpl_r = ref.dirichlet_coupling(nb_r, keep, p_s)
+    assert rel_err(written(cpl_g), cpl_r) <= RTOL and np.abs(cpl_r).max() > 0
+    assert rel_err(written(gpu.wall_moment(nb_g)), ref.wall_moment(nb_r)) <= RTOL
+    assert gpu.laplacian_coefficient() == ref.laplacian_coefficient()
+
+
 def ppe_pair(dim, rng):
     s = random_scene(dim, rng)
     ref, gpu = backends(s)
@@ -140,7 +184,7 @@ def ppe_pair(dim, rng):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_ppe_matrix_matches_numpy(dim):
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(20263 + dim)
     s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
     assert isinstance(a_g, PPEMatrix)
     assert rel_err(written(d_g), d_r) <= RTOL
@@ -162,7 +206,7 @@ def test_ppe_matrix_matches_numpy(dim):
 def test_pcg_paths_match_scipy(path, dim, monkeypatch):
     import scipy.sparse.linalg as spla
 
-    rng = np.random.default_rng()
+    rng = np.random.default_rng(20264 + dim)
     s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
     monkeypatch.setenv("SWEEPMPS_CG", path)
     g2 = CupyBackend()
@@ -217,6 +261,24 @@ def test_whole_case_matches_numpy(dim, spacing):
     for key in ("force", "force_momentum"):
         assert rel_err(b[key], a[key]) <= 1e-6, key
     assert np.allclose(b["cg_iterations"], a["cg_iterations"], rtol=0.05, atol=2)
+
+
+def test_corrected_gradient_with_shifting_matches_numpy():
+    """A short 2D run with the corrected gradient (eps = 0) and Fickian shifting: positions agree after 50 steps."""
+    from solver.backend import make_backend
+    from solver.config import config_from_dict
+    from solver.simulation import Simulation
+
+    dt, spacing, steps = 5e-4, 0.02, 50
+    cfg = config_from_dict({"numerics": {"dimension": 2, "spacing": spacing, "dt": dt, "t_end": steps * dt,
+                                         "settle_time": 0.0, "gradient_model": "corrected", "shifting": "fickian"},
+                            "excitation": {"amplitude": 0.03, "frequency": 1.2},
+                            "output": {"interval": 10 * dt}})
+    ref, gpu = Simulation(cfg, NumpyBackend()), Simulation(cfg, make_backend("cupy"))
+    for _ in range(steps):
+        f_ref, f_gpu = ref.step()["force"], gpu.step()["force"]
+    assert float(np.max(np.abs(ref.pos - gpu.backend.to_host(gpu.pos)))) <= 1e-6 * spacing
+    assert rel_err(gpu.backend.to_host(f_gpu), f_ref) <= 1e-6
 
 
 @pytest.mark.parametrize("precision", ["mixed", "float32"])

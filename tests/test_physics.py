@@ -13,7 +13,7 @@ import pytest
 from scipy.optimize import curve_fit
 
 from solver import InstabilityError, Simulation, config_from_dict, make_backend
-from solver import boundary, gradients, kernels, ppe, stabilisers, surface
+from solver import boundary, gradients, kernels, ppe, shifting, stabilisers, surface
 
 RHO, G = 1000.0, 9.81
 
@@ -34,21 +34,17 @@ CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "f
 @pytest.fixture(scope="module", params=["box", "horizontal_cylinder"])
 def at_rest(request):
     tank = BOX if request.param == "box" else CYLINDER
-    displacement = []
+    displacement = []   # the deepest penetration of the tank surface before the hard wall corrects it [m]
     sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0},
-                      on_sample=lambda sim, s: displacement.append(float(sim.scene.signed_distance(sim.pos).max())))
+                      on_sample=lambda sim, s: displacement.append(float(sim.last.get("penetration", -1.0))))
     return request.param, sim, a, np.array(displacement)
 
 
-# The issue asks: bottom pressure within 3 % of rho g h, vertical force within 2 % of the weight.
-# Measured (l0 = 0.01, 1 s at rest, docs/validation.md): bottom pressure +1.9 % (box) / +0.9 % (cylinder);
-# vertical force from the momentum balance 0.0 % / -0.3 %; from the wall particles' pressures (the eq. 4
-# pair terms) +1.1 % (box) but +3.5 % (cylinder; +4.0 % at l0 = 0.005, so not a resolution effect): with the
-# default min-pressure gradient the fluid-fluid pair forces do not cancel, and the eq. 4 reading of the
-# wall pressures is not the exact reaction (the symmetric gradient of eq. 4 gets 0.0 % but puts f1 12-15 %
-# too high).  The cylinder's wall-pressure force is therefore held to 4.5 %, the rest to the issue's bounds.
-BOTTOM_PRESSURE_TOLERANCE = 0.03
-WALL_FORCE_TOLERANCE = {"box": 0.02, "horizontal_cylinder": 0.045}
+# Bounds of the accuracy issue for a liquid at rest (l0 = 0.01, 1 s): the bottom pressure within 1 % of
+# rho g h, the vertical force from the wall pressures within 0.5 % of rho g V (V the exact filled volume),
+# the liquid still (docs/accuracy.md has the measured values).
+BOTTOM_PRESSURE_TOLERANCE = 0.01
+WALL_FORCE_TOLERANCE = 0.005
 
 
 def test_hydrostatic_bottom_pressure(at_rest):
@@ -64,24 +60,24 @@ def test_hydrostatic_bottom_pressure(at_rest):
 def test_hydrostatic_vertical_force_is_weight(at_rest):
     name, sim, a, _ = at_rest
     late = a["time"] > 0.8
-    weight = sim.liquid_mass * G
+    weight = RHO * G * sim.scene.liquid_volume()
+    assert sim.liquid_mass * G == pytest.approx(weight, rel=1e-12), "the particles carry the exact volume's mass"
     fz_momentum = a["force_momentum"][late, 2].mean()
-    assert -fz_momentum == pytest.approx(weight, rel=0.02), f"{name}: {fz_momentum:.1f} N, weight {weight:.1f} N"
+    assert -fz_momentum == pytest.approx(weight, rel=WALL_FORCE_TOLERANCE), f"{name}: {fz_momentum:.1f} N, weight {weight:.1f} N"
     fz = a["force"][late, 2].mean()
-    assert -fz == pytest.approx(weight, rel=WALL_FORCE_TOLERANCE[name]), \
-        f"{name}: wall force {fz:.1f} N vs {weight:.1f}"
+    assert -fz == pytest.approx(weight, rel=WALL_FORCE_TOLERANCE), f"{name}: wall force {fz:.1f} N vs {weight:.1f}"
     settled = a["time"] > 0.5
     assert abs(a["force"][settled, 1].mean()) < 0.02 * weight, "no net lateral force at rest"
 
 
 def test_liquid_stays_in_the_tank_and_still(at_rest):
-    name, sim, a, phi_max = at_rest
-    assert phi_max.max() <= 1e-9, "a particle left the liquid's domain"
+    name, sim, a, penetration = at_rest
+    # the hard wall guarantees that no particle ends outside; the pressure alone must keep them off the wall
+    assert penetration.max() < 0.1 * sim.l0, f"{name}: a particle got {penetration.max() / sim.l0:.2f} l0 into the wall"
     mean_speed = np.sqrt(2 * a["kinetic_energy"] / sim.liquid_mass)
     depth = sim.scene.fill_depth
-    # MPS starts from a lattice and settles: the liquid must be quiet after the first half second
-    # measured 0.07-0.08 m/s for the cylinder (5 % of sqrt(g h)); the symmetric gradient gets 0.025 m/s
-    assert mean_speed[a["time"] > 0.5].max() < 0.07 * math.sqrt(G * depth), f"{name}: rms speed {mean_speed.max():.3f}"
+    # MPS starts from a disordered lattice and settles: the liquid must be quiet after the first half second
+    assert mean_speed[a["time"] > 0.5].max() < 0.02 * math.sqrt(G * depth), f"{name}: rms speed {mean_speed.max():.3f}"
     assert abs(a["volume"][-1] / a["volume"][0] - 1) < 0.01, "volume conserved within 1 %"
 
 
@@ -96,62 +92,65 @@ def _fitted_frequency(t, x, f_guess):
     return p[2], p[1]
 
 
-JITTERS = (0.2, 0.25, 0.3)
+SEEDS = (12345, 1, 2)
 
 
 def _free_decays(tank, tilt, f_theory):
-    """Free decay from three disordered starts: f1 from the centre of mass and from the wall gauges.
+    """Free decay from three differently seeded disordered starts: f1 and zeta from the centre of mass,
+    f1 from the wall gauges.
 
     The liquid's centre of mass is the cleanest signal of the first mode; the wall elevation (volume
     gauges at 0.85 of the half width, antisymmetric part) is the one an experiment would read.
     """
-    found, found_gauge = [], []
-    for jitter in JITTERS:
+    found, found_gauge, damping = [], [], []
+    for seed in SEEDS:
         centre = []
         sim, a = run_case(tank, excitation={"initial_tilt": tilt},
-                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "initial_jitter": jitter},
+                          numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 2.5, "seed": seed},
                           on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
-        found.append(_fitted_frequency(a["time"][1:], np.array(centre), f_theory)[0])
+        f1, zeta = _fitted_frequency(a["time"][1:], np.array(centre), f_theory)
+        found.append(f1)
+        damping.append(zeta)
         wall_elevation = 0.5 * (a["elevation"][:, 2] - a["elevation"][:, 0])
         found_gauge.append(_fitted_frequency(a["time"], wall_elevation, f_theory)[0])
         assert abs(a["volume"][-1] / a["volume"][1] - 1) < 0.01, "volume conserved within 1 %"
-    return np.array(found) / f_theory - 1, np.array(found_gauge) / f_theory - 1
+    return np.array(found) / f_theory - 1, np.array(found_gauge) / f_theory - 1, np.array(damping)
+
+
+# Bounds of the accuracy issue at l0 = 0.01 and a small amplitude (tilt 0.05 rad): f1 within 1 % of linear
+# theory, the damping ratio at most 1.5 %; each seeded start's f1 may stray a little further, and a damping
+# ratio fitted over three periods is noisy, so it is bounded on the mean of the three starts (docs/accuracy.md).
+F1_TOLERANCE = 0.01
+DAMPING_LIMIT = 0.015
 
 
 @pytest.mark.slow
 def test_free_decay_cylinder_first_mode():
-    """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m), within 3 %.
-
-    A free decay is one realisation of a disordered particle start, and rounding alone moves its f1
-    by about half a per cent (the same start on two builds that differ only in summation order gave
-    +2.2 % and +2.9 %): the test averages three starts (initial_jitter 0.2, 0.25, 0.3 l0), bounds the
-    mean by the 3 % asked and each start by 5 %.
-    """
+    """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m): three seeded
+    starts, the mean f1 within 1 %, each within 1.5 %, the mean damping ratio at most 1.5 %."""
     f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
-    errors, gauge_errors = _free_decays(CYLINDER, 0.15, f_theory)
-    assert abs(errors.mean()) < 0.03, f"f1 errors {np.round(100 * errors, 2)} %"
-    assert np.all(np.abs(errors) < 0.05), f"f1 errors {np.round(100 * errors, 2)} %"
+    errors, gauge_errors, damping = _free_decays(CYLINDER, 0.05, f_theory)
+    assert abs(errors.mean()) < F1_TOLERANCE, f"f1 errors {np.round(100 * errors, 2)} %"
+    assert np.all(np.abs(errors) < 1.5 * F1_TOLERANCE), f"f1 errors {np.round(100 * errors, 2)} %"
+    assert damping.mean() < DAMPING_LIMIT, f"damping ratios {np.round(100 * damping, 2)} %"
     # the gauges move in steps of the strip (one particle = 1/2 l0 of elevation): 5 % on the mean
     assert abs(gauge_errors.mean()) < 0.05, f"f1 from the wall gauges: errors {np.round(100 * gauge_errors, 2)} %"
 
 
 @pytest.mark.slow
 def test_free_decay_box_first_mode():
-    """Rectangular tank: omega^2 = g k tanh(k h), k = pi / L.
+    """Rectangular tank (0.4 m wide, 0.2 m deep): omega^2 = g k tanh(k h), k = pi / L; the same f1 bounds.
 
-    One disordered start gives f1 to a few per cent either way (benchmarks/validation.py): the test
-    averages three starts (initial_jitter 0.2, 0.25, 0.3 l0) and bounds each.
+    The box damps more than the cylinder (mean zeta 2.0 % over the three starts, docs/accuracy.md): the
+    issue's 1.5 % is the cylinder's target; here the mean is held to 3 %.
     """
     tank = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
     k, h = math.pi / 0.4, 0.2
     f_theory = math.sqrt(G * k * math.tanh(k * h)) / (2 * math.pi)
-    errors, _ = _free_decays(tank, 0.1, f_theory)
-    assert abs(errors.mean()) < BOX_TOLERANCE, f"f1 errors {np.round(100 * errors, 1)} %"
-    assert np.all(np.abs(errors) < 2 * BOX_TOLERANCE), f"f1 errors {np.round(100 * errors, 1)} %"
-
-
-# measured at l0 = 0.01 (20 particles deep): +2.1, +5.5, -1.1 % for the three starts (docs/validation.md)
-BOX_TOLERANCE = 0.04
+    errors, _, damping = _free_decays(tank, 0.05, f_theory)
+    assert abs(errors.mean()) < F1_TOLERANCE, f"f1 errors {np.round(100 * errors, 2)} %"
+    assert np.all(np.abs(errors) < 1.5 * F1_TOLERANCE), f"f1 errors {np.round(100 * errors, 2)} %"
+    assert damping.mean() < 0.03, f"damping ratios {np.round(100 * damping, 2)} %"
 
 
 def _martin_moyce():
@@ -211,6 +210,25 @@ def test_forced_sloshing_runs_and_forces_agree():
     assert p_momentum == pytest.approx(p_wall, rel=0.1)
 
 
+def test_small_forced_sway_against_linear_theory():
+    """Sway of A = 5 mm at 0.8 Hz (off resonance, below f1 = 1.197 Hz), ramped over 3 periods: the force
+    amplitude at the forcing frequency (t >= 4 s) within 5 % of linear potential-flow theory
+    (analysis.linear), from the wall pressures and from the momentum balance alike.  Rigid-body inertia
+    alone would give 32 % less.  (Two seeds measured +1.4 % and -2.4 %.)"""
+    from analysis.linear import force_amplitude, natural_frequencies
+    from analysis.peaks import harmonic_amplitude
+    f, amp = 0.8, 0.005
+    sim, a = run_case(CYLINDER, excitation={"amplitude": amp, "frequency": f, "ramp_periods": 3.0},
+                      numerics={"spacing": 0.0125, "dt": 6.25e-4, "t_end": 8.0})
+    f1 = natural_frequencies({"tank": CYLINDER}, 1, antisymmetric_only=True)[0]
+    theory = force_amplitude({"tank": CYLINDER}, f, amp)
+    rigid = sim.liquid_mass * (2 * math.pi * f) ** 2 * amp
+    assert theory > 1.2 * rigid, "the case must test the sloshing part, not the rigid-body inertia"
+    for key in ("force", "force_momentum"):
+        measured = harmonic_amplitude(a["time"], a[key][:, 1], f, f1, t_start=4.0)
+        assert measured == pytest.approx(theory, rel=0.05), f"{key}: {measured:.2f} N against {theory:.2f} N"
+
+
 def test_same_job_twice_is_identical():
     kw = dict(tank=CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.1},
               numerics={"spacing": 0.03, "dt": 1e-3, "t_end": 0.3})
@@ -222,28 +240,32 @@ def test_same_job_twice_is_identical():
 
 REGISTRIES = [("kernel", kernels.KERNELS), ("ppe_source", ppe.PPE_SOURCES),
               ("surface_detector", surface.SURFACE_DETECTORS), ("boundary_model", boundary.BOUNDARY_MODELS),
-              ("stabiliser", stabilisers.STABILISERS), ("gradient_model", gradients.GRADIENT_MODELS)]
+              ("stabiliser", stabilisers.STABILISERS), ("gradient_model", gradients.GRADIENT_MODELS),
+              ("shifting", shifting.SHIFTERS), ("surface_pressure", surface.SURFACE_PRESSURES),
+              ("wall_layout", {"conformal": None, "lattice": None})]
 
 
 @pytest.mark.parametrize("key,name", [(k, n) for k, reg in REGISTRIES for n in sorted(reg)])
 def test_every_registered_model_runs(key, name):
-    """Every interchangeable model runs a short sloshing case to its end without NaN."""
-    try:
-        sim, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
-                          numerics={"spacing": 0.03, "dt": 1e-3, "t_end": 0.3, key: name})
-    except InstabilityError as exc:  # a model may be unstable, but it must say so cleanly
-        assert exc.series is not None and len(exc.series) > 0
-        return
-    assert np.all(np.isfinite(a["force"])) and a["time"][-1] == pytest.approx(0.3)
+    """Every interchangeable model runs a short sloshing case to its end (an instability fails) and
+    the liquid carries its weight on average."""
+    sim, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                      numerics={"spacing": 0.03, "dt": 1e-3, "t_end": 0.5, key: name})
+    assert np.all(np.isfinite(a["force"])) and a["time"][-1] == pytest.approx(0.5)
+    late = a["time"] > 0.2
+    share = -a["force_momentum"][late, 2].mean() / (sim.liquid_mass * G)
+    assert share == pytest.approx(1.0, abs=0.1), f"{key}={name}: the tank carries {share:.2f} of the weight"
 
 
 def test_every_boundary_model_holds_the_liquid_at_rest():
-    """With wall particles in the PPE and the hard wall, even number-density-only dummies hold the liquid at
+    """The reference's literal method (eq. 4, lattice walls, P = 0 on the surface, the eq. 4 wall reading):
+    with wall particles in the PPE and the hard wall, even number-density-only dummies hold the liquid at
     rest (the leak seen in a plain prototype does not occur here): the wall carries the weight in all models."""
+    literal = {"gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0, "shifting": "none",
+               "surface_pressure": "zero", "wall_layout": "lattice", "wall_rows": "plain"}
     for model in sorted(boundary.BOUNDARY_MODELS):
         sim, a = run_case(CYLINDER, numerics={"spacing": 0.02, "dt": 1e-3, "t_end": 0.6, "boundary_model": model,
-                                              "gradient_model": "symmetric", "initial_jitter": 0.0,
-                                              "settle_time": 0.0})
+                                              **literal}, output={"wall_force": "pair_reaction"})
         late = a["time"] > 0.4
         share = -a["force"][late, 2].mean() / (sim.liquid_mass * G)
         assert share == pytest.approx(1.0, abs=0.02), f"{model}: the wall carries {share:.3f} of the weight"

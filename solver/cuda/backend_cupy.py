@@ -36,6 +36,7 @@ import numpy as np
 import cupy as cp
 
 from ..backend import Backend, StaticSetup, register_backend
+from ..gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
 from ..kernels import kernel_code
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -146,7 +147,9 @@ class Kernels:
     def __init__(self, mod, dim: int, real, cgreal):
         self.f = {n: mod.get_function(n) for n in (
             "cell_index", "max_displacement2", "candidates", "density_rows", "viscous", "divergence_rows",
-            "pressure_gradient", "collision", "ppe_count", "ppe_fill", "cg_init", "cg_spmv", "cg_update")}
+            "pressure_gradient", "correction_matrix", "shifting_vectors", "dirichlet_coupling", "wall_moment", "collision",
+            "ppe_count",
+            "ppe_fill", "cg_init", "cg_spmv", "cg_update")}
         self.dim, self.real, self.cgreal = dim, np.dtype(real), np.dtype(cgreal)
         self.R = self.real.type
         self._dummy = cp.zeros(1, cp.int32)
@@ -219,7 +222,8 @@ class Kernels:
             pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
             self.R(rmax2), self.R(re_g), self.R(coef), out))
 
-    def pressure_gradient(self, pos, p_fw, p_dummy, bpos, L, nf, nw, rmax2, re_g, coef, model, grad_out, wall_out):
+    def pressure_gradient(self, pos, p_fw, p_dummy, bpos, L, nf, nw, rmax2, re_g, coef, model, eps, min_det,
+                          grad_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
         _check("p_fw", p_fw, self.real, (nf + nw,))
         _check("p_dummy", p_dummy, self.real, (bpos.shape[0] - nw,))
@@ -228,7 +232,43 @@ class Kernels:
         _check("wall_out", wall_out, np.float64, (self.dim,))
         self.f["pressure_gradient"](_grid(nf), (BLOCK,), (
             pos, p_fw, p_dummy, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), np.int32(nw),
-            self.R(rmax2), self.R(re_g), self.R(coef), np.int32(model), grad_out, wall_out))
+            self.R(rmax2), self.R(re_g), self.R(coef), np.int32(model), self.R(eps), self.R(min_det), grad_out,
+            wall_out))
+
+    def correction_matrix(self, pos, bpos, L, nf, nw, rmax2, re_g, coef, min_det, c_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("c_out", c_out, self.real, (nf, self.dim, self.dim))
+        self.f["correction_matrix"](_grid(nf), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_g),
+            self.R(coef), self.R(min_det), c_out))
+
+    def shifting_vectors(self, pos, bpos, L, nf, nw, rmax2, re_g, re_n, coef_g, coef_n, grad_out, f_out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("grad_out", grad_out, self.real, (nf, self.dim))
+        _check("f_out", f_out, self.real, (nf, self.dim))
+        self.f["shifting_vectors"](_grid(nf), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_g),
+            self.R(re_n), self.R(coef_g), self.R(coef_n), grad_out, f_out))
+
+    def dirichlet_coupling(self, pos, bpos, L, nf, nw, rmax2, re_l, c, v, keep, out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("v", v, self.real, (nf,))
+        _check("keep", keep, np.uint8, (nf + nw,))
+        _check("out", out, self.real, (nf + nw,))
+        self.f["dirichlet_coupling"](_grid(nf + nw), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
+            self.R(rmax2), self.R(re_l), self.R(c), v, keep, out))
+
+    def wall_moment(self, pos, bpos, L, nf, nw, rmax2, re_l, static, out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("static", static, self.real, (nw, self.dim))
+        _check("out", out, self.real, (nw, self.dim))
+        self.f["wall_moment"](_grid(nw), (BLOCK,), (
+            pos, bpos, L.wf_off, L.wf_idx, np.int32(nw), self.R(rmax2), self.R(re_l), static, out))
 
     def collision(self, pos, vel, bpos, L, nf, nw, rmax2, dist, restitution, dv_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -342,6 +382,7 @@ class CupyBackend(Backend):
         ref = NumpyBackend()
         ref.setup(s)
         self.wall_static_density = cp.asarray(ref.wall_static_density, dtype=self.dtype)
+        self.wall_static_moment = cp.ascontiguousarray(cp.asarray(ref.wall_static_moment, dtype=self.dtype))
         nw = self.nw
         rows = np.concatenate([ref.ww_i, ref.ww_j])
         cols = np.concatenate([ref.ww_j, ref.ww_i])
@@ -546,20 +587,63 @@ class CupyBackend(Backend):
         res = float(cp.linalg.norm(b - A @ x)) / bnorm
         return x, count[0], res
 
-    GRADIENT_MODELS = {"symmetric": 0, "min_pressure": 1}
+    def correction_matrix(self, nb: Neighbours):
+        """C_i of the corrected gradient models, shape (Nf, D, D), as NumpyBackend.correction_matrix (cached on nb).
 
-    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric"):
-        """<grad P> of fluid particles and its boundary part summed (models: solver.gradients)."""
-        if model not in self.GRADIENT_MODELS:
-            raise ValueError(f"pressure gradient model {model!r}: known {', '.join(self.GRADIENT_MODELS)}")
+        pressure_gradient forms the same C_i itself, in registers; this is the same sum in its own kernel.
+        """
+        if "correction" not in nb.cache:
+            s, nf, d = self.s, self.nf, self.dim
+            c = self._out((nf, d, d), self.dtype)
+            self.k.correction_matrix(nb.positions, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["gradient"],
+                                     d / s.n0["gradient"], CORRECTION_MIN_DET, c)
+            nb.cache["correction"] = c
+        return nb.cache["correction"]
+
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0):
+        """<grad P> of fluid particles and its boundary part summed (models: solver.gradients; ``repulsion``: the
+        eps of ``corrected_min_pressure``)."""
+        if model not in GRADIENT_MODELS:
+            raise ValueError(f"pressure gradient model {model!r}: known {', '.join(GRADIENT_MODELS)}")
         s, nf, nw, d = self.s, self.nf, self.nw, self.dim
         p_fw = self._vec(p_fw, (nf + nw,))
         p_dummy = self._vec(p_dummy, (self.nd,))
         grad = self._out((nf, d), self.dtype)
         wall = cp.zeros(d, cp.float64)
         self.k.pressure_gradient(nb.positions, p_fw, p_dummy, self.bpos, nb.lists, nf, nw, self.rmax2,
-                                 s.radii["gradient"], d / s.n0["gradient"], self.GRADIENT_MODELS[model], grad, wall)
+                                 s.radii["gradient"], d / s.n0["gradient"], GRADIENT_MODELS[model].code, repulsion,
+                                 CORRECTION_MIN_DET, grad, wall)
         return grad, wall.astype(self.dtype, copy=False)
+
+    def shifting_vectors(self, nb: Neighbours):
+        """(<grad 1>, F), each (Nf, D), as NumpyBackend.shifting_vectors."""
+        s, nf, d = self.s, self.nf, self.dim
+        grad = self._out((nf, d), self.dtype)
+        f = self._out((nf, d), self.dtype)
+        self.k.shifting_vectors(nb.positions, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["gradient"],
+                                s.radii["number_density"], d / s.n0["gradient"], d / s.n0["number_density"], grad, f)
+        return grad, f
+
+    def laplacian_coefficient(self) -> float:
+        """c = 2D / (n0 lambda0) of eq. 5 [1/m^2], as NumpyBackend."""
+        return 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+
+    def dirichlet_coupling(self, nb: Neighbours, keep, p_fluid):
+        """c sum_j W_ij P_j over fixed fluid neighbours of each kept row, (Nf + Nw,), as NumpyBackend."""
+        nf, nw = self.nf, self.nw
+        keep = cp.ascontiguousarray(cp.asarray(keep, dtype=cp.bool_)).view(cp.uint8)
+        v = self._vec(cp.where(keep[:nf].view(cp.bool_), 0.0, p_fluid), (nf,))
+        out = self._out(nf + nw, self.dtype)
+        self.k.dirichlet_coupling(nb.positions, self.bpos, nb.lists, nf, nw, self.rmax2, self.s.radii["laplacian"],
+                                  self.laplacian_coefficient(), v, keep, out)
+        return out
+
+    def wall_moment(self, nb: Neighbours):
+        """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours, (Nw, D), as NumpyBackend."""
+        out = self._out((self.nw, self.dim), self.dtype)
+        self.k.wall_moment(nb.positions, self.bpos, nb.lists, self.nf, self.nw, self.rmax2, self.s.radii["laplacian"],
+                           self.wall_static_moment, out)
+        return out
 
     def collision(self, nb: Neighbours, vel, distance: float, restitution: float):
         nf, d = self.nf, self.dim

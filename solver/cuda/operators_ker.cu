@@ -172,12 +172,99 @@ extern "C" __global__ void divergence_rows(const real* __restrict__ pos, const r
     }
 }
 
+// Gradient models (solver.gradients.GRADIENT_MODELS[name].code)
+#define MODEL_SYMMETRIC 0
+#define MODEL_MIN_PRESSURE 1
+#define MODEL_CORRECTED 2
+#define MODEL_CORRECTED_MIN_PRESSURE 3
+
+// m += d (x) d W / r^2: one neighbour's term of the moment matrix (row-major DIM x DIM, before D/n0)
+__device__ __forceinline__ void moment_add(real* m, const real* d, const real w_r2) {
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) {
+        const real e = d[k] * w_r2;
+#pragma unroll
+        for (int l = 0; l < DIM; ++l) m[k * DIM + l] += e * d[l];
+    }
+}
+
+// c = M^-1 (cofactors over the determinant) where det M >= min_det, else the identity
+// (solver.operators.correction_matrix); m and c row-major DIM x DIM
+__device__ __forceinline__ void invert_or_identity(const real* m, const real min_det, real* c) {
+#if DIM == 2
+    const real det = m[0] * m[3] - m[1] * m[2];
+    if (det >= min_det) {
+        c[0] = m[3] / det;
+        c[1] = -m[1] / det;
+        c[2] = -m[2] / det;
+        c[3] = m[0] / det;
+        return;
+    }
+#else
+    const real c00 = m[4] * m[8] - m[5] * m[7], c01 = m[5] * m[6] - m[3] * m[8], c02 = m[3] * m[7] - m[4] * m[6];
+    const real det = m[0] * c00 + m[1] * c01 + m[2] * c02;
+    if (det >= min_det) {
+        c[0] = c00 / det;
+        c[1] = (m[2] * m[7] - m[1] * m[8]) / det;
+        c[2] = (m[1] * m[5] - m[2] * m[4]) / det;
+        c[3] = c01 / det;
+        c[4] = (m[0] * m[8] - m[2] * m[6]) / det;
+        c[5] = (m[2] * m[3] - m[0] * m[5]) / det;
+        c[6] = c02 / det;
+        c[7] = (m[1] * m[6] - m[0] * m[7]) / det;
+        c[8] = (m[0] * m[4] - m[1] * m[3]) / det;
+        return;
+    }
+#endif
+#pragma unroll
+    for (int k = 0; k < DIM * DIM; ++k) c[k] = (k % (DIM + 1) == 0) ? (real)1 : (real)0;
+}
+
+// C_i of the corrected gradient models (NumpyBackend.correction_matrix): the inverse of
+// M_i = coef sum_j W_g (r_j - r_i) (x) (r_j - r_i) / r^2 over fluid, wall and dummy neighbours
+// (coef = D/n0), the identity where det M_i < min_det; c_out (Nf, DIM, DIM)
+extern "C" __global__ void correction_matrix(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                             const int nf, const real rmax2, const real re_g, const real coef,
+                                             const real min_det, real* __restrict__ c_out) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= nf) return;
+    const real* pi = pos + (long long)i * DIM;
+    real m[DIM * DIM], c[DIM * DIM];
+#pragma unroll
+    for (int k = 0; k < DIM * DIM; ++k) m[k] = 0;
+    for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, pos + (long long)ff_idx[q] * DIM, d);
+        if (r2 < rmax2) {
+            const real r = sqrt(r2);
+            moment_add(m, d, weight(r, re_g) / max_tiny(r * r));
+        }
+    }
+    for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, bpos + (long long)fb_idx[q] * DIM, d);
+        if (r2 < rmax2) {
+            const real r = sqrt(r2);
+            moment_add(m, d, weight(r, re_g) / max_tiny(r * r));
+        }
+    }
+#pragma unroll
+    for (int k = 0; k < DIM * DIM; ++k) m[k] *= coef;
+    invert_or_identity(m, min_det, c);
+#pragma unroll
+    for (int k = 0; k < DIM * DIM; ++k) c_out[(long long)i * DIM * DIM + k] = c[k];
+}
+
 // <grad P>_i over fluid, wall and dummy neighbours (solver.gradients):
-//   model 0 (symmetric, eq. 4):        sum_j coef (P_i + P_j) / r^2 (r_j - r_i) W_g
-//   model 1 (min_pressure, K&O 1996):  sum_j coef (P_j - P^_i) / r^2 (r_j - r_i) W_g,
-//                                      P^_i = min(P_i, P_j over the neighbours with W_g > 0)
+//   MODEL_SYMMETRIC (eq. 4):               sum_j coef (P_i + P_j) / r^2 (r_j - r_i) W_g
+//   MODEL_MIN_PRESSURE (K&O 1996):         sum_j coef (P_j - P^_i) / r^2 (r_j - r_i) W_g,
+//                                          P^_i = min(P_i, P_j over the neighbours with W_g > 0)
+//   MODEL_CORRECTED:                       C_i sum_j coef (P_j - P_i) / r^2 (r_j - r_i) W_g
+//   MODEL_CORRECTED_MIN_PRESSURE:          C_i sum_j coef (P_j - P_i + eps (P_i - P^_i)) / r^2 (r_j - r_i) W_g,
+//                                          as NumPy: (P_j - P^_i) eps + (1 - eps) (P_j - P_i) where eps != 1
+// with C_i as in correction_matrix (its moment sum accumulated in the same pass, min_det its threshold).
 // wall_out (DIM doubles, zeroed) += the eq. 4 fluid-boundary terms coef (P_i + P_b) / r^2 (r_b - r_i) W_g
-// summed, in either model (the liquid's pressure force on the tank, NumpyBackend.pressure_gradient)
+// summed, in every model (the liquid's pressure force on the tank, NumpyBackend.pressure_gradient)
 __device__ __forceinline__ real boundary_pressure(const real* __restrict__ p_fw, const real* __restrict__ p_dummy,
                                                   const int nf, const int nw, const int b) {
     return b < nw ? p_fw[nf + b] : p_dummy[b - nw];
@@ -186,17 +273,21 @@ __device__ __forceinline__ real boundary_pressure(const real* __restrict__ p_fw,
 extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const real* __restrict__ p_fw,
                                              const real* __restrict__ p_dummy, const real* __restrict__ bpos,
                                              LISTS, const int nf, const int nw, const real rmax2,
-                                             const real re_g, const real coef, const int model,
-                                             real* __restrict__ grad_out, double* __restrict__ wall_out) {
+                                             const real re_g, const real coef, const int model, const real eps,
+                                             const real min_det, real* __restrict__ grad_out,
+                                             double* __restrict__ wall_out) {
     const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    const bool use_min = model == MODEL_MIN_PRESSURE || model == MODEL_CORRECTED_MIN_PRESSURE;
+    const bool corrected = model == MODEL_CORRECTED || model == MODEL_CORRECTED_MIN_PRESSURE;
+    const bool blend = model == MODEL_CORRECTED_MIN_PRESSURE && eps != (real)1;
     double wb[DIM];
 #pragma unroll
     for (int k = 0; k < DIM; ++k) wb[k] = 0.0;
     if (i < nf) {
         const real* pi = pos + (long long)i * DIM;
         const real P = p_fw[i];
-        real pmin = P;
-        if (model == 1) {
+        real pmin = P;   // the reference pressure of the difference models: P_i (corrected) or P^_i
+        if (use_min) {
             for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
                 const int j = ff_idx[q];
                 real d[DIM];
@@ -210,19 +301,24 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
                 if (r2 < rmax2 && weight(sqrt(r2), re_g) > 0) pmin = fmin(pmin, boundary_pressure(p_fw, p_dummy, nf, nw, b));
             }
         }
-        real g[DIM], gb[DIM], ws[DIM];
+        real g[DIM], gb[DIM], ws[DIM], m[DIM * DIM];
 #pragma unroll
         for (int k = 0; k < DIM; ++k) { g[k] = 0; gb[k] = 0; ws[k] = 0; }
+#pragma unroll
+        for (int k = 0; k < DIM * DIM; ++k) m[k] = 0;
         for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
             const int j = ff_idx[q];
             real d[DIM];
             const real r2 = diff_r2(pi, pos + (long long)j * DIM, d);
             if (r2 < rmax2) {
                 const real r = sqrt(r2);
-                const real ps = model == 1 ? p_fw[j] - pmin : P + p_fw[j];
+                const real pj = p_fw[j];
+                real ps = model == MODEL_SYMMETRIC ? P + pj : pj - pmin;
+                if (blend) ps = ps * eps + ((real)1 - eps) * (pj - P);
                 const real s = coef * ps / max_tiny(r * r) * weight(r, re_g);
 #pragma unroll
                 for (int k = 0; k < DIM; ++k) g[k] += d[k] * s;
+                if (corrected) moment_add(m, d, weight(r, re_g) / max_tiny(r * r));
             }
         }
         for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
@@ -233,22 +329,80 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
                 const real r = sqrt(r2);
                 const real pb = boundary_pressure(p_fw, p_dummy, nf, nw, b);
                 const real s_sym = coef * (P + pb) / max_tiny(r * r) * weight(r, re_g);
-                const real s = model == 1 ? coef * (pb - pmin) / max_tiny(r * r) * weight(r, re_g) : s_sym;
+                real pd = pb - pmin;
+                if (blend) pd = pd * eps + ((real)1 - eps) * (pb - P);
+                const real s = model != MODEL_SYMMETRIC ? coef * pd / max_tiny(r * r) * weight(r, re_g) : s_sym;
 #pragma unroll
                 for (int k = 0; k < DIM; ++k) {
                     gb[k] += d[k] * s;
                     ws[k] += d[k] * s_sym;
                 }
+                if (corrected) moment_add(m, d, weight(r, re_g) / max_tiny(r * r));
             }
         }
+        real out[DIM];
 #pragma unroll
         for (int k = 0; k < DIM; ++k) {
-            grad_out[(long long)i * DIM + k] = g[k] + gb[k];
+            out[k] = g[k] + gb[k];
             wb[k] = (double)ws[k];
+        }
+        if (corrected) {
+            real c[DIM * DIM];
+#pragma unroll
+            for (int k = 0; k < DIM * DIM; ++k) m[k] *= coef;
+            invert_or_identity(m, min_det, c);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) {
+                real v = 0;
+#pragma unroll
+                for (int l = 0; l < DIM; ++l) v += c[k * DIM + l] * out[l];
+                grad_out[(long long)i * DIM + k] = v;
+            }
+        } else {
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) grad_out[(long long)i * DIM + k] = out[k];
         }
     }
 #pragma unroll
     for (int k = 0; k < DIM; ++k) block_atomic_add(wall_out + k, wb[k]);
+}
+
+// Particle shifting (NumpyBackend.shifting_vectors), fluid rows, over fluid, wall and dummy neighbours:
+//   grad_out = coef_g sum_j (r_j - r_i) / r^2 W_g   (<grad 1>, coef_g = D/n0_g)
+//   f_out    = coef_n sum_j (r_i - r_j) / r W_n     (F of eq. 8, coef_n = D/n0_n)
+extern "C" __global__ void shifting_vectors(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                            const int nf, const real rmax2, const real re_g, const real re_n,
+                                            const real coef_g, const real coef_n, real* __restrict__ grad_out,
+                                            real* __restrict__ f_out) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= nf) return;
+    const real* pi = pos + (long long)i * DIM;
+    real g[DIM], f[DIM];
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) { g[k] = 0; f[k] = 0; }
+    for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, pos + (long long)ff_idx[q] * DIM, d);
+        if (r2 < rmax2) {
+            const real r = sqrt(r2), sg = weight(r, re_g) / max_tiny(r * r), sn = weight(r, re_n) / max_tiny(r);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) { g[k] += d[k] * sg; f[k] -= d[k] * sn; }
+        }
+    }
+    for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, bpos + (long long)fb_idx[q] * DIM, d);
+        if (r2 < rmax2) {
+            const real r = sqrt(r2), sg = weight(r, re_g) / max_tiny(r * r), sn = weight(r, re_n) / max_tiny(r);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) { g[k] += d[k] * sg; f[k] -= d[k] * sn; }
+        }
+    }
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) {
+        grad_out[(long long)i * DIM + k] = coef_g * g[k];
+        f_out[(long long)i * DIM + k] = coef_n * f[k];
+    }
 }
 
 // Collision model (Lee et al. 2011): approaching pairs closer than `dist` lose (1 + e) of their normal
@@ -312,4 +466,60 @@ extern "C" __global__ void collision(const real* __restrict__ pos, const real* _
     }
 #pragma unroll
     for (int k = 0; k < DIM; ++k) block_atomic_add(wall_out + k, wb[k]);
+}
+
+// c sum_j W_l(r_ij) v_j over fluid neighbours j of each fluid (ff lists) and wall row (wf lists), times keep:
+// the right-hand side's share of non-zero Dirichlet values (NumpyBackend.dirichlet_coupling; v = 0 on kept rows)
+extern "C" __global__ void dirichlet_coupling(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                              const int* __restrict__ wf_off, const int* __restrict__ wf_idx,
+                                              const int nf, const int nw, const real rmax2, const real re_l,
+                                              const real c, const real* __restrict__ v,
+                                              const unsigned char* __restrict__ keep, real* __restrict__ out) {
+    const int t = blockIdx.x * blockDim.x + threadIdx.x;
+    if (t >= nf + nw) return;
+    real s = 0;
+    if (t < nf) {
+        const real* pi = pos + (long long)t * DIM;
+        for (int q = ff_off[t], e = ff_off[t + 1]; q < e; ++q) {
+            const int j = ff_idx[q];
+            real d[DIM];
+            const real r2 = diff_r2(pi, pos + (long long)j * DIM, d);
+            if (r2 < rmax2) s += weight(sqrt(r2), re_l) * v[j];
+        }
+    } else {
+        const int w = t - nf;
+        const real* pw = bpos + (long long)w * DIM;
+        for (int q = wf_off[w], e = wf_off[w + 1]; q < e; ++q) {
+            const int i = wf_idx[q];
+            real d[DIM];
+            const real r2 = diff_r2(pos + (long long)i * DIM, pw, d);
+            if (r2 < rmax2) s += weight(sqrt(r2), re_l) * v[i];
+        }
+    }
+    out[t] = keep[t] ? c * s : (real)0;
+}
+
+// static + sum_i W_l(r_wi) (r_w - r_i) over the fluid neighbours of each wall particle (NumpyBackend.wall_moment)
+extern "C" __global__ void wall_moment(const real* __restrict__ pos, const real* __restrict__ bpos,
+                                       const int* __restrict__ wf_off, const int* __restrict__ wf_idx, const int nw,
+                                       const real rmax2, const real re_l, const real* __restrict__ stat,
+                                       real* __restrict__ out) {
+    const int w = blockIdx.x * blockDim.x + threadIdx.x;
+    if (w >= nw) return;
+    const real* pw = bpos + (long long)w * DIM;
+    real m[DIM];
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) m[k] = 0;
+    for (int q = wf_off[w], e = wf_off[w + 1]; q < e; ++q) {
+        const int i = wf_idx[q];
+        real d[DIM];
+        const real r2 = diff_r2(pos + (long long)i * DIM, pw, d);   // d = r_w - r_i
+        if (r2 < rmax2) {
+            const real wt = weight(sqrt(r2), re_l);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) m[k] += wt * d[k];
+        }
+    }
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) out[(long long)w * DIM + k] = stat[(long long)w * DIM + k] + m[k];
 }
