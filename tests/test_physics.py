@@ -270,3 +270,13 @@ def test_every_boundary_model_holds_the_liquid_at_rest():
         share = -a["force"][late, 2].mean() / (sim.liquid_mass * G)
         assert share == pytest.approx(1.0, abs=0.02), f"{model}: the wall carries {share:.3f} of the weight"
         assert float(sim.scene.signed_distance(sim.pos).max()) <= 1e-9
+
+
+def test_reference_case_is_unchanged():
+    """The 2D reference case (1.2 Hz, 2 s, defaults) gives bit for bit the force series stored at the last
+    deliberate change of the physics (tests/make_reference.py): restructuring must not change results."""
+    from make_reference import REFERENCE, reference_series
+    stored = np.load(REFERENCE)
+    now = reference_series()
+    for key in stored.files:
+        np.testing.assert_array_equal(now[key], stored[key], err_msg=key)
