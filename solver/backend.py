@@ -1,83 +1,20 @@
-"""The backend seam: array module, host/device copies and every particle-interaction operator.
+"""Backend selection: which backend a case runs on, and the GPU backend's self-check.
 
-The physics (:mod:`solver.simulation`) is written once against this interface.
-A backend is an explicit object, chosen once per case and passed in; there are
-no global flags.  ``backend.xp`` is the array module (NumPy or CuPy); the
-methods below are the named operators the physics calls.  Host <-> device
-copies happen only in :meth:`Backend.asarray` and :meth:`Backend.to_host`.
-
-Backends register by name in :data:`BACKENDS`; :func:`make_backend` picks one
-(``auto``: CuPy when a GPU is usable, otherwise NumPy, saying so once).
+The contract every backend implements is :class:`solver.protocol.Backend`; backends register
+themselves in :data:`solver.protocol.BACKENDS`.  This module sits above the physics (its
+self-check steps a :class:`solver.simulation.Simulation` on both backends) and is the one place
+that decides: :func:`make_backend` (``numpy``, ``cupy`` or ``auto``: CuPy when a GPU is usable and
+its backend passes :func:`cupy_self_check`, otherwise NumPy, saying why once).
 """
 
 from __future__ import annotations
 
 import functools
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 
-BACKENDS: dict[str, type] = {}
-
-
-def register_backend(name):
-    def deco(cls):
-        BACKENDS[name] = cls
-        cls.name = name
-        return cls
-    return deco
-
-
-@dataclass
-class StaticSetup:
-    """What a backend is told once per case (host arrays; the backend copies them once).
-
-    ``positions`` holds all particles, fluid first, then wall, then dummy.
-    ``radii`` maps operator name (``number_density``, ``gradient``, ``laplacian``)
-    to its effective radius [m]; ``n0``/``lambda0`` the lattice constants per operator.
-    """
-
-    positions: np.ndarray
-    n_fluid: int
-    n_wall: int
-    n_dummy: int
-    dimension: int
-    kernel: str
-    radii: dict
-    n0: dict
-    lambda0: dict
-    skin: float
-    dtype: str
-    dummy_nearest_wall: np.ndarray     # (n_dummy,) index (0..n_wall-1) of each dummy's nearest wall particle
-    dummy_offset: np.ndarray           # (n_dummy, D) r_dummy - r_wall [m]
-    wall_density_offset: np.ndarray = None   # (n_wall,) added to the walls' static number density [-]
-
-
-class Backend:
-    """Interface; see :class:`solver.backend_numpy.NumpyBackend` for the reference implementation."""
-
-    name = "abstract"
-    xp = np
-    device_name = "cpu"
-
-    # -- copies: the only host <-> device transfers -------------------------------------------
-    def asarray(self, a, dtype=None):
-        raise NotImplementedError
-
-    def to_host(self, a) -> np.ndarray:
-        raise NotImplementedError
-
-    # -- setup ---------------------------------------------------------------------------------
-    def setup(self, static: StaticSetup) -> None:
-        raise NotImplementedError
-
-    # -- operators: see NumpyBackend for the definitions ----------------------------------------
-    def neighbours(self, fluid_positions):
-        raise NotImplementedError
-
-    def synchronize(self) -> None:
-        pass
+from .protocol import BACKENDS, Backend
 
 
 def gpu_available() -> tuple[bool, str]:
@@ -101,7 +38,7 @@ SELF_CHECK_TOLERANCE = 1e-6
 
 @functools.lru_cache(maxsize=None)
 def cupy_self_check(device: int | None = None) -> tuple[bool, str]:
-    """(passed, reason): a tiny 2D and 3D tank stepped on CuPy and on NumPy (the spec) must agree.
+    """(passed, reason): a tiny 2D and 3D tank stepped on CuPy and on NumPy must agree.
 
     Guards ``auto``: a GPU whose CuPy backend fails to build or disagrees with NumPy is not used
     (the kernels compile once per process and configuration, so this costs a few seconds, once).

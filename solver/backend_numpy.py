@@ -1,16 +1,14 @@
 """The NumPy backend: Verlet pair lists (SciPy k-d trees) and vectorised scatter-adds.
 
-This is the reference implementation of every operator and the CPU path that
-CI and laptops run.  Pairs come in two lists, rebuilt only when some fluid
+The CPU path that CI and laptops run; it implements :class:`solver.protocol.Backend`, and
+its operators are tested against the pair-list definitions of :mod:`solver.operators`.  Pairs come in two lists, rebuilt only when some fluid
 particle has moved more than half the skin since the last build:
 
 * fluid-fluid (``ff``): each unordered pair once;
 * fluid-boundary (``fb``): fluid i with wall or dummy particle b.
 
-Wall and dummy particles never move (the tank's frame), so everything that
-involves only them -- the wall particles' number density from their wall and
-dummy neighbours, the wall-wall entries of the PPE matrix -- is computed once
-in :meth:`NumpyBackend.setup`; wall-wall pairs are never evaluated per step.
+Wall and dummy particles never move (the tank's frame): what involves only them
+comes once from :mod:`solver.static_walls`; wall-wall pairs are never evaluated per step.
 """
 
 from __future__ import annotations
@@ -22,11 +20,14 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from . import operators as ops
-from .backend import Backend, StaticSetup, register_backend
+from .operators import jacobi_pcg
+from .protocol import StaticSetup, register_backend
+from .static_walls import host_dtype, static_walls
 from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
 from .kernels import KERNELS
 
-try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x (2x faster for small systems)
+try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x: 22 against 29 us per product at
+    # 1.1 k unknowns, about 0.6 ms of a 2.4 ms 2D step (bit for bit the same product); A @ x where absent
     from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
 except ImportError:  # pragma: no cover
     _csr_matvec = None
@@ -88,7 +89,7 @@ class Neighbours:
 
 
 @register_backend("numpy")
-class NumpyBackend(Backend):
+class NumpyBackend:
     xp = np
     device_name = "cpu"
     check_every = 1
@@ -105,8 +106,7 @@ class NumpyBackend(Backend):
     # ------------------------------------------------------------------ setup
     def setup(self, s: StaticSetup) -> None:
         self.s = s
-        self.dtype = np.dtype("float64" if s.dtype in ("float64", "mixed") else "float32")
-        self.cg_dtype = np.dtype("float64" if s.dtype in ("float64", "mixed") else "float32")
+        self.dtype = host_dtype(s.precision)
         self.nf, self.nw, self.nd = s.n_fluid, s.n_wall, s.n_dummy
         self.dim = s.dimension
         self.kernel = KERNELS[s.kernel]
@@ -116,35 +116,10 @@ class NumpyBackend(Backend):
         self.tree_b = cKDTree(self.boundary_positions)
         self._ref_positions = None
         self._candidates = None
-        self._static_wall()
+        walls = static_walls(s, self.tree_b)
+        self.wall_static_density, self.wall_static_moment = walls.density, walls.moment
+        self.ww_i, self.ww_j, self.ww_w = walls.ww_i, walls.ww_j, walls.ww_w
         self._diag_index = np.arange(self.nf + self.nw, dtype=np.int32)
-
-    def _static_wall(self):
-        """Wall-wall and wall-dummy pairs, once: the static part of the walls' number density and PPE rows."""
-        s, nw = self.s, self.nw
-        pairs = self.tree_b.query_pairs(self.r_max, output_type="ndarray")
-        a, b = pairs[:, 0], pairs[:, 1]
-        keep = (a < nw) | (b < nw)
-        a, b = a[keep], b[keep]
-        r = np.linalg.norm(self.boundary_positions[b] - self.boundary_positions[a], axis=1)
-        w_n = self.kernel(r, s.radii["number_density"])
-        # number density of wall particles from their static neighbours (both ends when both are walls)
-        n_static = np.zeros(nw)
-        np.add.at(n_static, a[a < nw], w_n[a < nw])
-        np.add.at(n_static, b[b < nw], w_n[b < nw])
-        if s.wall_density_offset is not None:   # a wall layout off the lattice (solver.simulation)
-            n_static = n_static + s.wall_density_offset
-        self.wall_static_density = n_static
-        both = (a < nw) & (b < nw)
-        w_l = self.kernel(r[both], s.radii["laplacian"])
-        nz = w_l > 0
-        self.ww_i, self.ww_j, self.ww_w = a[both][nz].astype(np.int32), b[both][nz].astype(np.int32), w_l[nz]
-        # sum_j W_ij (r_w - r_j) over wall neighbours (the static part of wall_moment)
-        d_ww = self.boundary_positions[self.ww_i] - self.boundary_positions[self.ww_j]   # r_a - r_b, pair (a, b)
-        self.wall_static_moment = np.zeros((nw, s.dimension))
-        for c in range(s.dimension):
-            self.wall_static_moment[:, c] = (np.bincount(self.ww_i, self.ww_w * d_ww[:, c], minlength=nw)
-                                             - np.bincount(self.ww_j, self.ww_w * d_ww[:, c], minlength=nw))
 
     # ------------------------------------------------------------- neighbours
     def _rebuild(self, pos):
@@ -498,35 +473,3 @@ class NumpyBackend(Backend):
             wall_impulse = -imp.sum(axis=0)
         return dv, wall_impulse
 
-
-def jacobi_pcg(xp, matvec, b, x0, diag, tol, maxiter):
-    """Preconditioned CG (preconditioner diag^-1) for an SPD operator; stops at ||r|| <= tol ||b||.
-
-    Returns (x, iterations, ||r|| / ||b||).  A zero right-hand side returns x = 0.
-    """
-    bnorm = float(xp.sqrt(xp.dot(b, b)))
-    if bnorm == 0.0:
-        return xp.zeros_like(b), 0, 0.0
-    inv = 1.0 / diag
-    x = x0.copy()
-    r = b - matvec(x)
-    z = inv * r
-    p = z.copy()
-    rz = float(xp.dot(r, z))
-    res = float(xp.sqrt(xp.dot(r, r))) / bnorm
-    k = 0
-    while res > tol and k < maxiter:
-        ap = matvec(p)
-        alpha = rz / float(xp.dot(p, ap))
-        x += alpha * p
-        r -= alpha * ap
-        res = float(xp.sqrt(xp.dot(r, r))) / bnorm
-        k += 1
-        if res <= tol:
-            break
-        z = inv * r
-        rz_new = float(xp.dot(r, z))
-        p *= rz_new / rz
-        p += z
-        rz = rz_new
-    return x, k, res

@@ -5,11 +5,8 @@ them only complete the number density of the particles near the wall.  What
 pressure a dummy particle carries in the gradient (eq. 4) decides whether the
 wall holds the liquid:
 
-* ``density_only``      -- P = 0 (number density only).  Here it holds the liquid at rest (the wall
-  layer is in the PPE and the hard wall stops particles; the issue's prototype leaked without
-  them), and its wall force at rest is closer to the weight (+1.4 % against +3.5 %, cylinder,
-  docs/validation.md), but in the quick stress run it stops on the Courant limit at dt = 4e-3 s,
-  where the default runs on (benchmarks/stress.py --set, 2026-12-14).
+* ``density_only``      -- P = 0 (number density only): the wall layer in the PPE and the hard wall
+  still hold the liquid, but it is less robust at large time steps (docs/validation.md).
 * ``nearest_wall``      -- P of its nearest wall particle.
 * ``hydrostatic_dummy`` -- P of its nearest wall particle plus the hydrostatic
   difference rho (g - a_tank) . (r_dummy - r_wall) (the default), clamped at 0.

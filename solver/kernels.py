@@ -8,10 +8,19 @@ from __future__ import annotations
 
 from .registry import registry
 
-KERNELS, register_kernel = registry()
+KERNELS, _register = registry()
 
 
-@register_kernel("tian_wan")
+def register_kernel(name: str, code: int):
+    """Register a weight function by ``name`` with its id ``code`` in the CUDA kernels
+    (``KERNEL_ID`` in solver/cuda/mps_common.cuh): ids are explicit, so adding one renumbers nothing."""
+    def deco(f):
+        f.code = code
+        return _register(name)(f)
+    return deco
+
+
+@register_kernel("tian_wan", code=1)
 def tian_wan_kernel(r, re, xp=None):
     """Eq. (3) of Tian & Wan (MPSGPU-SJTU): W = re / (0.85 r + 0.15 re) - 1 for r < re.
 
@@ -22,7 +31,7 @@ def tian_wan_kernel(r, re, xp=None):
     return w * (r < re)
 
 
-@register_kernel("koshizuka")
+@register_kernel("koshizuka", code=0)
 def koshizuka_kernel(r, re, xp=None):
     """The original MPS kernel (Koshizuka & Oka 1996): W = re / r - 1 for r < re.
 
@@ -34,4 +43,4 @@ def koshizuka_kernel(r, re, xp=None):
 
 def kernel_code(name: str) -> int:
     """Integer id of a kernel for the CUDA kernels (``KERNEL_ID`` in mps_common.cuh)."""
-    return sorted(KERNELS).index(name)
+    return KERNELS[name].code

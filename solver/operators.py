@@ -1,11 +1,13 @@
-"""The MPS operators as pure functions over pair lists (the NumPy reference).
+"""The MPS operators as pure functions over pair lists: the definition of every operator.
+
+Every backend (:class:`solver.protocol.Backend`) is tested against these on disordered,
+seeded particle sets (tests/test_operators.py, tests/test_gpu_backend.py).
 
 A pair list is three arrays: ``i``, ``j`` (particle indices, each unordered
 pair once) and the geometry of the pair at the current positions: ``rij``
 (r_j - r_i, shape (P, D), m), ``r`` (|r_ij|, m) and one weight array ``w``
 (W(r_ij), eq. 3) per effective radius.  Every function returns fresh arrays
-and takes an array module ``xp`` so that the same code runs on CuPy as a
-reference for the CUDA kernels.  Equation numbers are those of Tian & Wan
+and takes an array module ``xp``.  Equation numbers are those of Tian & Wan
 (the reference study); symbols follow docs/glossary.md.
 """
 
@@ -168,3 +170,38 @@ def shifting_displacement(xp, grad_one, normal, near_surface, coefficient, l0, m
     dr = dr - (near_surface * dn)[:, None] * normal
     size = xp.sqrt(xp.sum(dr * dr, axis=1))
     return dr * xp.minimum(1.0, max_shift / xp.maximum(size, 1e-300))[:, None]
+
+
+def jacobi_pcg(xp, matvec, b, x0, diag, tol, maxiter):
+    """The PPE solver: preconditioned CG (preconditioner diag^-1) for an SPD operator; stops at ||r|| <= tol ||b||.
+
+    Every backend's ``pcg`` runs this algorithm (NumpyBackend's with in-place BLAS updates).
+
+    Returns (x, iterations, ||r|| / ||b||).  A zero right-hand side returns x = 0.
+    """
+    bnorm = float(xp.sqrt(xp.dot(b, b)))
+    if bnorm == 0.0:
+        return xp.zeros_like(b), 0, 0.0
+    inv = 1.0 / diag
+    x = x0.copy()
+    r = b - matvec(x)
+    z = inv * r
+    p = z.copy()
+    rz = float(xp.dot(r, z))
+    res = float(xp.sqrt(xp.dot(r, r))) / bnorm
+    k = 0
+    while res > tol and k < maxiter:
+        ap = matvec(p)
+        alpha = rz / float(xp.dot(p, ap))
+        x += alpha * p
+        r -= alpha * ap
+        res = float(xp.sqrt(xp.dot(r, r))) / bnorm
+        k += 1
+        if res <= tol:
+            break
+        z = inv * r
+        rz_new = float(xp.dot(r, z))
+        p *= rz_new / rz
+        p += z
+        rz = rz_new
+    return x, k, res

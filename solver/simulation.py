@@ -25,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import boundary, ppe, shifting, stabilisers, surface, wall_force
-from .backend import Backend, StaticSetup
+from .protocol import Backend, StaticSetup
 from .config import CaseConfig
 from .geometry import Scene, build_particles, default_gauges, default_probes, make_scene
 from .operators import lattice_constants
@@ -102,7 +102,7 @@ class Simulation:
         offset = self._wall_density_offset(ps) if (n.wall_layout != "lattice"
                                                    and self.scene.name == "horizontal_cylinder") else None
         backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
-                                  n.neighbour_skin * l0, n.precision, self.dummy_nearest, self.dummy_offset, offset))
+                                  n.neighbour_skin * l0, n.precision, offset))
         xp = backend.xp
         self.xp = xp
         fl = cfg.fluid

@@ -33,8 +33,12 @@ def density_and_f_vector_detector(xp, number_density, f_norm, n0, f0, beta, alph
     return by_density | ((f_norm > alpha * f0) & (number_density < density_limit * n0))
 
 
+density_and_f_vector_detector.needs_f_vector = True
+
+
 def needs_f_vector(name: str) -> bool:
-    return name == "density_and_f_vector"
+    """Whether the detector ``name`` reads |F| (the backend then computes it)."""
+    return getattr(SURFACE_DETECTORS[name], "needs_f_vector", False)
 
 
 SURFACE_PRESSURES, register_surface_pressure = registry()
@@ -53,7 +57,7 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
     A particle stands for a cell of size l0 whose outer face, not its centre, is the free surface;
     across that half cell the pressure follows the normal momentum balance with the body force
     b = g - a_tank: P_i = rho max(-b . n_i, 0) l0/2.  With P = 0 at the particle itself the whole
-    liquid's pressure stands rho |b| l0/2 low (measured: -2 to -3 % at the bottom, l0 = 0.01).
+    liquid's pressure stands rho |b| l0/2 low (docs/accuracy.md).
     """
     size = xp.sqrt(xp.sum(f_vec * f_vec, axis=1))
     normal = f_vec / xp.maximum(size, 1e-300)[:, None]

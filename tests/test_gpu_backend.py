@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
-from solver.backend import StaticSetup
-from solver.backend_numpy import NumpyBackend, jacobi_pcg
+from solver.protocol import StaticSetup
+from solver.backend_numpy import NumpyBackend
+from solver.operators import jacobi_pcg
 from solver.gradients import GRADIENT_MODELS
 from solver.kernels import KERNELS
 from solver.operators import lattice_constants
@@ -63,11 +63,7 @@ def random_scene(dim, rng, kernel="tian_wan", dtype="float64", n_side=None, radi
     n0, lam = {}, {}
     for k in names:
         n0[k], lam[k], _ = lattice_constants(kernel, radii[k], L0, dim)
-    w, d = pos[nf:nf + nw], pos[nf + nw:]
-    _, near = cKDTree(w).query(d)
-    s = StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype, near.astype(np.int64),
-                    d - w[near])
-    return s
+    return StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype)
 
 
 def backends(s):

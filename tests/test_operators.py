@@ -126,7 +126,7 @@ def test_pcg_matches_direct_solve():
     import scipy.sparse as sp
     a = sp.csr_matrix(a)
     b = rng.normal(size=n)
-    from solver.backend_numpy import jacobi_pcg
+    from solver.operators import jacobi_pcg
     x, it, res = jacobi_pcg(np, lambda v: a @ v, b, np.zeros(n), a.diagonal(), 1e-12, 1000)
     assert res <= 1e-12 and it > 0
     np.testing.assert_allclose(x, spla.spsolve(a.tocsc(), b), rtol=1e-9)

@@ -1,6 +1,7 @@
 """The CuPy backend: cell-list neighbour search, gather kernels, CSR PPE and a sync-free PCG on one GPU.
 
-Same operators, signatures and semantics as :class:`solver.backend_numpy.NumpyBackend` (the spec).
+Implements :class:`solver.protocol.Backend`; its operators are tested against NumpyBackend, itself
+tested against the pair-list definitions of :mod:`solver.operators`.
 The CUDA RawKernels live in the ``*_ker.cu`` files beside this module, sharing ``mps_common.cuh``;
 they are compiled once per process and configuration (dimension, kernel, precision) and cached.
 
@@ -35,7 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import cupy as cp
 
-from ..backend import Backend, StaticSetup, register_backend
+from ..protocol import StaticSetup, register_backend
+from ..static_walls import static_walls
 from ..gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
 from ..kernels import kernel_code
 
@@ -326,7 +328,7 @@ class Kernels:
 
 
 @register_backend("cupy")
-class CupyBackend(Backend):
+class CupyBackend:
     xp = cp
     check_every = 20
 
@@ -364,11 +366,9 @@ class CupyBackend(Backend):
 
     # ------------------------------------------------------------------- setup
     def setup(self, s: StaticSetup) -> None:
-        from ..backend_numpy import NumpyBackend
-
         self.s = s
-        self.dtype = np.dtype("float64" if s.dtype == "float64" else "float32")
-        self.cg_dtype = np.dtype("float32" if s.dtype == "float32" else "float64")
+        self.dtype = np.dtype("float64" if s.precision == "float64" else "float32")
+        self.cg_dtype = np.dtype("float32" if s.precision == "float32" else "float64")
         self.nf, self.nw, self.nd = s.n_fluid, s.n_wall, s.n_dummy
         self.dim = d = s.dimension
         real = "double" if self.dtype == np.float64 else "float"
@@ -378,11 +378,10 @@ class CupyBackend(Backend):
         self.r_cut = self.r_max + s.skin
         self.rmax2 = self.r_max * self.r_max
         self.bpos = cp.ascontiguousarray(cp.asarray(s.positions[self.nf:], dtype=self.dtype))
-        # static wall part: the same host computation as NumpyBackend (wall-wall pairs never evaluated per step)
-        ref = NumpyBackend()
-        ref.setup(s)
-        self.wall_static_density = cp.asarray(ref.wall_static_density, dtype=self.dtype)
-        self.wall_static_moment = cp.ascontiguousarray(cp.asarray(ref.wall_static_moment, dtype=self.dtype))
+        # static wall part, on the host (wall-wall pairs are never evaluated per step)
+        ref = static_walls(s)
+        self.wall_static_density = cp.asarray(ref.density, dtype=self.dtype)
+        self.wall_static_moment = cp.ascontiguousarray(cp.asarray(ref.moment, dtype=self.dtype))
         nw = self.nw
         rows = np.concatenate([ref.ww_i, ref.ww_j])
         cols = np.concatenate([ref.ww_j, ref.ww_i])

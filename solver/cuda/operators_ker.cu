@@ -5,7 +5,7 @@
 //   ff_off/ff_idx  fluid i -> fluid j (both directions)
 //   fb_off/fb_idx  fluid i -> boundary b (0..Nw+Nd-1; b < Nw wall, else dummy)
 //   wf_off/wf_idx  wall w  -> fluid i
-// Pairs count where |r_ij|^2 < r_max^2 at the current positions (as NumpyBackend's pair lists).
+// Pairs count where |r_ij|^2 < r_max^2 at the current positions (as every backend).
 // Rows: threads [0, Nf) are fluid particles, [Nf, Nf + Nw) wall particles.
 #include "mps_common.cuh"
 
@@ -220,7 +220,7 @@ __device__ __forceinline__ void invert_or_identity(const real* m, const real min
     for (int k = 0; k < DIM * DIM; ++k) c[k] = (k % (DIM + 1) == 0) ? (real)1 : (real)0;
 }
 
-// C_i of the corrected gradient models (NumpyBackend.correction_matrix): the inverse of
+// C_i of the corrected gradient models (Backend.correction_matrix in solver/protocol.py): the inverse of
 // M_i = coef sum_j W_g (r_j - r_i) (x) (r_j - r_i) / r^2 over fluid, wall and dummy neighbours
 // (coef = D/n0), the identity where det M_i < min_det; c_out (Nf, DIM, DIM)
 extern "C" __global__ void correction_matrix(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
@@ -264,7 +264,7 @@ extern "C" __global__ void correction_matrix(const real* __restrict__ pos, const
 //                                          as NumPy: (P_j - P^_i) eps + (1 - eps) (P_j - P_i) where eps != 1
 // with C_i as in correction_matrix (its moment sum accumulated in the same pass, min_det its threshold).
 // wall_out (DIM doubles, zeroed) += the eq. 4 fluid-boundary terms coef (P_i + P_b) / r^2 (r_b - r_i) W_g
-// summed, in every model (the liquid's pressure force on the tank, NumpyBackend.pressure_gradient)
+// summed, in every model (the liquid's pressure force on the tank, Backend.pressure_gradient in solver/protocol.py)
 __device__ __forceinline__ real boundary_pressure(const real* __restrict__ p_fw, const real* __restrict__ p_dummy,
                                                   const int nf, const int nw, const int b) {
     return b < nw ? p_fw[nf + b] : p_dummy[b - nw];
@@ -367,7 +367,7 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
     for (int k = 0; k < DIM; ++k) block_atomic_add(wall_out + k, wb[k]);
 }
 
-// Particle shifting (NumpyBackend.shifting_vectors), fluid rows, over fluid, wall and dummy neighbours:
+// Particle shifting (Backend.shifting_vectors in solver/protocol.py), fluid rows, over fluid, wall and dummy neighbours:
 //   grad_out = coef_g sum_j (r_j - r_i) / r^2 W_g   (<grad 1>, coef_g = D/n0_g)
 //   f_out    = coef_n sum_j (r_i - r_j) / r W_n     (F of eq. 8, coef_n = D/n0_n)
 extern "C" __global__ void shifting_vectors(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
@@ -469,7 +469,7 @@ extern "C" __global__ void collision(const real* __restrict__ pos, const real* _
 }
 
 // c sum_j W_l(r_ij) v_j over fluid neighbours j of each fluid (ff lists) and wall row (wf lists), times keep:
-// the right-hand side's share of non-zero Dirichlet values (NumpyBackend.dirichlet_coupling; v = 0 on kept rows)
+// the right-hand side's share of non-zero Dirichlet values (Backend.dirichlet_coupling in solver/protocol.py; v = 0 on kept rows)
 extern "C" __global__ void dirichlet_coupling(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
                                               const int* __restrict__ wf_off, const int* __restrict__ wf_idx,
                                               const int nf, const int nw, const real rmax2, const real re_l,
@@ -499,7 +499,7 @@ extern "C" __global__ void dirichlet_coupling(const real* __restrict__ pos, cons
     out[t] = keep[t] ? c * s : (real)0;
 }
 
-// static + sum_i W_l(r_wi) (r_w - r_i) over the fluid neighbours of each wall particle (NumpyBackend.wall_moment)
+// static + sum_i W_l(r_wi) (r_w - r_i) over the fluid neighbours of each wall particle (Backend.wall_moment in solver/protocol.py)
 extern "C" __global__ void wall_moment(const real* __restrict__ pos, const real* __restrict__ bpos,
                                        const int* __restrict__ wf_off, const int* __restrict__ wf_idx, const int nw,
                                        const real rmax2, const real re_l, const real* __restrict__ stat,

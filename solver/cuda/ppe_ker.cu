@@ -1,5 +1,5 @@
 // PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, assembled as CSR on the GPU.
-// Launchers: solver/cuda/backend_cupy.py (class Kernels).  Definition: NumpyBackend.ppe_matrix.
+// Launchers: solver/cuda/backend_cupy.py (class Kernels).  Definition: Backend.ppe_matrix in solver/protocol.py.
 //
 // Row t (fluid t < Nf, wall Nf + w): kept rows hold A_tt = c sum_k W_l(r_tk) over all PPE neighbours
 // (fluid, wall; the static wall-wall part from ww_off/ww_idx/ww_w) first, then A_tk = -c W_l(r_tk)
