@@ -48,7 +48,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from solver import InstabilityError, Simulation, config_from_dict, make_backend  # noqa: E402
+from solver import InstabilityError, Simulation, config_from_dict, make_backend, run  # noqa: E402
 
 from analysis.linear import natural_frequencies  # noqa: E402
 from analysis.peaks import lowpass, peak_force  # noqa: E402
@@ -65,11 +65,11 @@ def run_case(table: dict, backend_name: str = "numpy", on_sample=None):
     cfg = config_from_dict(table)
     be = make_backend(backend_name, quiet=True)
     sim = Simulation(cfg, be)
-    cb = (lambda s: on_sample(sim, s)) if on_sample else None
+    cb = (lambda sim_, s: on_sample(sim, s)) if on_sample else None
     t0 = time.perf_counter()
     err = None
     try:
-        series = sim.run(on_sample=cb)
+        series = run(sim, on_sample=cb)
     except InstabilityError as exc:
         series, err = exc.series, exc
     wall = time.perf_counter() - t0

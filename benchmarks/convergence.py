@@ -62,12 +62,12 @@ def _cfg(tank, numerics, excitation, old, interval=0.005):
 
 
 def _run(cfg, on_sample=None):
-    from solver import InstabilityError, Simulation, make_backend
+    from solver import InstabilityError, Simulation, make_backend, run
     sim = Simulation(cfg, make_backend("numpy", quiet=True))
     t0 = time.perf_counter()
     err = None
     try:
-        series = sim.run(on_sample=None if on_sample is None else (lambda s: on_sample(sim)))
+        series = run(sim, on_sample=None if on_sample is None else (lambda sim_, s: on_sample(sim)))
     except InstabilityError as exc:
         series, err = exc.series, str(exc)
     return sim, series.arrays(), time.perf_counter() - t0, err

@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
     sys.path.insert(0, str(ROOT))
 
-from solver import Simulation, config_from_dict, make_backend  # noqa: E402
+from solver import Simulation, config_from_dict, make_backend, run  # noqa: E402
 
 PHASES = {"neighbours": ("neighbours",), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
           "ppe_assembly": ("divergence", "ppe_matrix"), "cg": ("pcg",),
@@ -63,7 +63,7 @@ def measure(dim: int, warm_s: float, steps: int, windows: int) -> dict:
     sim = Simulation(cfg, backend)
     setup = time.perf_counter() - t0
     if warm_s > 0:
-        sim.run(t_end=warm_s)
+        run(sim, t_end=warm_s)
     t_start = sim.t
     spent = _time_backend(backend)
     per_window, iters, phase_windows = [], [], []

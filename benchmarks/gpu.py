@@ -297,13 +297,14 @@ def case_2d(args, res, bw):
     from solver.backend import make_backend
     from solver.backend_numpy import NumpyBackend
     from solver.simulation import Simulation
+    from solver.driver import run
 
     row = res.setdefault("2d", {"case": "2D horizontal cylinder, l0 0.01 m, dt 5e-4 s, 1.2 Hz"})
     cfg = reference_cfg(2)
     ns = Simulation(cfg, NumpyBackend())
     row.update(n_particles=ns.nf + ns.nw + ns.nd, n_fluid=ns.nf, n_wall=ns.nw, n_dummy=ns.nd)
     t0 = time.perf_counter()
-    ns.run(t_end=args.t2d)
+    run(ns, t_end=args.t2d)
     row["numpy_warm_s"] = round(time.perf_counter() - t0, 1)
     state = ns.state()
     row["from_t"] = round(ns.t, 4)
@@ -349,6 +350,7 @@ def case_3d(args, res, bw):
     from solver.backend import make_backend
     from solver.backend_numpy import NumpyBackend
     from solver.simulation import Simulation
+    from solver.driver import run
     import cupy as cp
 
     row = res.setdefault("3d", {"case": "3D horizontal cylinder, l0 0.01 m, dt 5e-4 s, 1.2 Hz"})
@@ -386,7 +388,7 @@ def case_3d(args, res, bw):
     # the sloshing state: CuPy alone, the case as the CLI runs it (settling first)
     gs = make_sim()
     t0 = time.perf_counter()
-    gs.run(t_end=args.t3d)
+    run(gs, t_end=args.t3d)
     row["cupy_warm_s"] = round(time.perf_counter() - t0, 1)
     row["from_t"] = round(gs.t, 4)
     state = gs.state()

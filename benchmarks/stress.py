@@ -48,7 +48,7 @@ for p in (str(ROOT), str(ROOT / "benchmarks")):
     if p not in sys.path:
         sys.path.insert(0, p)
 
-from solver import InstabilityError, Simulation, config_from_dict, make_backend  # noqa: E402
+from solver import InstabilityError, Simulation, config_from_dict, make_backend, run  # noqa: E402
 
 from accuracy import base_table, host_tag  # noqa: E402
 from analysis.linear import natural_frequencies  # noqa: E402
@@ -81,7 +81,7 @@ def run_stress(name, table, backend_name):
     t0 = time.perf_counter()
     err = None
     try:
-        series = sim.run(on_sample=on_sample)
+        series = run(sim, on_sample=lambda sim_, s: on_sample(s))
     except InstabilityError as exc:
         series, err = exc.series, exc
     wall = time.perf_counter() - t0

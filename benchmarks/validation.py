@@ -51,7 +51,7 @@ COMBOS = [   # (label, numerics overrides, output overrides)
 
 
 def _sim(tank, numerics, excitation, output=None):
-    from solver import Simulation, config_from_dict, make_backend
+    from solver import Simulation, config_from_dict, make_backend, run
     cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
                             "numerics": {"dimension": 2, **numerics}, "output": {"interval": 0.005, **(output or {})}})
     return Simulation(cfg, make_backend("numpy", quiet=True))
@@ -60,7 +60,7 @@ def _sim(tank, numerics, excitation, output=None):
 def rest(tank, numerics, output):
     sim = _sim(tank, {**numerics, "t_end": 1.0}, {}, output)
     t0 = time.perf_counter()
-    a = sim.run().arrays()
+    a = run(sim).arrays()
     late = a["time"] > 0.8
     probe = sim.particles.positions[sim.probe_index[0]]
     p_ref = 1000 * G * (sim.scene.z_fill - probe[:, -1].mean())
@@ -76,7 +76,7 @@ def rest(tank, numerics, output):
 def decay(tank, numerics, output, f_theory, tilt=0.1):
     sim = _sim(tank, {**numerics, "t_end": 2.5}, {"initial_tilt": tilt}, output)
     ycm = []
-    sim.run(on_sample=lambda s: ycm.append(float(sim.pos[:, 0].mean())))
+    run(sim, on_sample=lambda sim_, s: ycm.append(float(sim.pos[:, 0].mean())))
     t = (np.arange(len(ycm)) + 1) * 0.005
     y = np.array(ycm)
 

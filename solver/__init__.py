@@ -3,7 +3,9 @@
 from .backend import make_backend
 from .protocol import BACKENDS, Backend
 from .config import CaseConfig, ConfigError, config_from_dict
-from .simulation import InstabilityError, Series, Simulation, tank_motion
+from .driver import EverySample, Run, SampleInterval, Series, TimeInterval, run
+from .simulation import InstabilityError, Simulation, tank_motion
 
-__all__ = ["BACKENDS", "Backend", "CaseConfig", "ConfigError", "InstabilityError", "Series", "Simulation", "config_from_dict",
-           "make_backend", "tank_motion"]
+__all__ = ["BACKENDS", "Backend", "CaseConfig", "ConfigError", "EverySample", "InstabilityError", "Run",
+           "SampleInterval", "Series", "Simulation", "TimeInterval", "config_from_dict", "make_backend", "run",
+           "tank_motion"]

@@ -1,15 +1,16 @@
 """One case of the improved MPS method: the semi-implicit step and its diagnostics.
 
-The step (Tian & Wan, section 1; docs/method.md):
+The step (Tian & Wan, section 1; docs/method.md has each choice and why):
 
 1. explicit part: u* = u + dt (nu <lap u> + g - a_tank(t)), r* = r + dt u*  (eq. 2, 5), the
    viscous term evaluated at the positions predicted without it (one pair geometry per step);
 2. stabiliser on u*, r* (collision model by default);
 3. number density n* and free surface (n* < beta n0, F-vector of eq. 8);
-4. PPE with the mixed source of eq. 7, P = 0 on the free surface, Jacobi-PCG
-   warm-started from the previous pressure; dummy pressures from the boundary model;
-5. correction u = u* - dt/rho <grad P> (eq. 4, negative pressures clamped),
-   r = r* + dt (u - u*);
+4. PPE with the mixed source of eq. 7, the surface particles' Dirichlet values
+   (numerics.surface_pressure), the wall rows (numerics.wall_rows), Jacobi-PCG warm-started from
+   the previous pressure; dummy pressures from the boundary model;
+5. correction u = u* - dt/rho <grad P> (numerics.gradient_model, negative pressures clamped),
+   r = r* + dt (u - u*); particle shifting (numerics.shifting);
 6. hard wall: no fluid particle gets closer than wall_clearance l0 to the tank surface.
 
 Everything happens in the tank's frame: walls never move and the sway enters
@@ -19,7 +20,6 @@ as the body force -a_tank(t).  The physics only talks to the backend object.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -27,6 +27,7 @@ from scipy.spatial import cKDTree
 from . import boundary, ppe, shifting, stabilisers, surface, wall_force
 from .protocol import Backend, StaticSetup
 from .config import CaseConfig
+from .driver import Series
 from .geometry import Scene, build_particles, default_gauges, default_probes, make_scene
 from .operators import lattice_constants
 
@@ -56,25 +57,12 @@ def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: floa
     return s * a * sn, s1 * a * sn + s * a * w * cs, s2 * a * sn + 2 * s1 * a * w * cs - s * a * w * w * sn
 
 
-@dataclass
-class Series:
-    """Time series recorded every output interval (host arrays once finished)."""
-
-    columns: dict = field(default_factory=dict)
-
-    def append(self, **values):
-        for k, v in values.items():
-            self.columns.setdefault(k, []).append(v)
-
-    def arrays(self) -> dict:
-        return {k: np.asarray(v) for k, v in self.columns.items()}
-
-    def __len__(self):
-        return len(self.columns.get("time", ()))
-
-
 class Simulation:
-    """The state and step of one case; ``run`` advances to t_end and returns the recorded :class:`Series`."""
+    """The model of one case: its state, one step, checks, diagnostics and state I/O.
+
+    The loop that advances it, samples its time series and calls writers on their schedules is
+    :class:`solver.driver.Run`.
+    """
 
     def __init__(self, cfg: CaseConfig, backend: Backend):
         self.cfg, self.backend = cfg, backend
@@ -379,71 +367,10 @@ class Simulation:
                 "wall_position": self.particles.positions[self.nf:self.nf + self.nw],
                 "wall_pressure": be.to_host(self.pressure[self.nf:])}
 
-    # ---------------------------------------------------------------------- run
-    def run(self, t_end: float | None = None, *, series: Series | None = None, on_sample=None,
-            on_snapshot=None, on_checkpoint=None, progress=None, stop=None) -> Series:
-        """Advance to ``t_end`` (default numerics.t_end), sampling every output.interval.
-
-        Callbacks (all optional): ``on_sample(series)``, ``on_snapshot(sim)``,
-        ``on_checkpoint(sim, series)``, ``progress(t, t_end)``; ``stop(series)``
-        returning True ends the run early (``stop_when_periodic``).  On an
-        instability the :class:`InstabilityError` carries the series so far.
-        """
-        out = self.cfg.output
-        t_end = self.cfg.numerics.t_end if t_end is None else t_end
-        series = series if series is not None else Series()
-        eps = 1e-9
-        interval = out.interval
-        if len(series) == 0 and not self.settled and self.cfg.numerics.settle_time > 0:
-            self.settle()
-        if len(series) == 0:
-            self._record(series, np.zeros(3), np.zeros(3), 0, 0.0, self.cfg.numerics.dt)
-            if on_snapshot is not None and out.snapshot_interval > 0:
-                on_snapshot(self)
-        # sample k (k = 0 is the initial state) is taken at the first step reaching t = k interval
-        next_sample = len(series) * interval
-        next_snap = (math.floor(self.t / out.snapshot_interval + eps) + 1) * out.snapshot_interval \
-            if out.snapshot_interval > 0 else math.inf
-        # checkpoints fall on samples, so that a resumed run continues the same interval means
-        ckpt_every = max(1, round(out.checkpoint_interval / interval)) if out.checkpoint_interval > 0 else 0
-        acc_f = acc_m = None
-        acc_n, acc_it, max_res = 0, 0, 0.0
-        try:
-            while self.t < t_end - eps:
-                r = self.step()
-                acc_f = r["force"] if acc_f is None else acc_f + r["force"]
-                acc_m = r["force_momentum"] if acc_m is None else acc_m + r["force_momentum"]
-                acc_n += 1
-                acc_it += r["cg_iterations"]
-                max_res = max(max_res, r["cg_residual"])
-                if self.steps % self.backend.check_every == 0:
-                    self.check(r["dt"])
-                if self.t >= next_sample - eps:
-                    self.check(r["dt"])
-                    self._record(series, self.backend.to_host(acc_f / acc_n), self.backend.to_host(acc_m / acc_n),
-                                 acc_it / acc_n, max_res, r["dt"])
-                    acc_f = acc_m = None
-                    acc_n, acc_it, max_res = 0, 0, 0.0
-                    next_sample += interval
-                    if on_sample is not None:
-                        on_sample(series)
-                    if progress is not None:
-                        progress(self.t, t_end)
-                    if ckpt_every and (len(series) - 1) % ckpt_every == 0 and on_checkpoint is not None \
-                            and self.t < t_end - eps:
-                        on_checkpoint(self, series)
-                    if stop is not None and stop(series):
-                        break
-                if self.t >= next_snap - eps:
-                    if on_snapshot is not None:
-                        on_snapshot(self)
-                    next_snap += out.snapshot_interval
-        except InstabilityError as exc:
-            exc.series = series
-            raise
-        return series
-
-    def _record(self, series: Series, force, force_m, iters, res, dt):
+    # ------------------------------------------------------------------ samples
+    def record(self, series: Series, force, force_m, iters, res, dt):
+        """Append one sample to ``series``: the interval means of the force (host, (D,)), the CG
+        statistics and dt given by the driver (solver.driver.Run), and the current diagnostics."""
         d = self.diagnostics()
         pad = lambda v: np.concatenate([np.zeros(3 - self.dim), np.asarray(v, float)])  # noqa: E731
         f = pad(force) if len(force) == self.dim else np.asarray(force)

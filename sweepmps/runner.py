@@ -252,7 +252,7 @@ def _fail_hook(case_id: str) -> bool:
 def run_case(case, out: Path, backend_name: str, device, costs: dict, reporter: Reporter, index: int,
              force: bool = False) -> str:
     """Run (or resume) one case and write its case file; returns its status ('ok' or 'failed: ...')."""
-    from solver import InstabilityError, Series, Simulation, make_backend
+    from solver import EverySample, InstabilityError, Run, SampleInterval, Series, Simulation, TimeInterval, make_backend
 
     from .dataset import case_dataset, write_netcdf
     from .peaks import PeriodicStop, peak_force
@@ -286,7 +286,7 @@ def run_case(case, out: Path, backend_name: str, device, costs: dict, reporter: 
             snap.unlink()
         reporter.started(index, case, resumed_at)
 
-        def on_sample(s):
+        def on_sample(sim_, s):
             if delay > 0:
                 time.sleep(delay)
             if fail and len(s) >= fail_at:
@@ -295,16 +295,22 @@ def run_case(case, out: Path, backend_name: str, device, costs: dict, reporter: 
         def on_checkpoint(sim_, s):
             write_checkpoint(ckpt, sim_, s, case, wall_before + time.perf_counter() - t0)
 
-        def on_snapshot(sim_):
+        def on_snapshot(sim_, s):
             snap.parent.mkdir(exist_ok=True)
             write_snapshot(snap, sim_, int(round(sim_.t / cfg.output.snapshot_interval)))
 
         n = cfg.numerics
         stop = PeriodicStop(cfg.excitation.frequency, n.periodic_periods, n.periodic_tolerance) \
             if n.stop_when_periodic else None
-        sim.run(series=series, on_sample=on_sample, on_checkpoint=on_checkpoint,
-                on_snapshot=on_snapshot if cfg.output.snapshot_interval > 0 else None,
-                progress=lambda t, te: reporter.progress(case, t, te), stop=stop)
+        run = Run(sim, series)
+        run.add(on_sample, EverySample()).add(lambda sim_, s: reporter.progress(case, sim_.t, n.t_end), EverySample())
+        if cfg.output.checkpoint_interval > 0:
+            run.add(on_checkpoint, SampleInterval(max(1, round(cfg.output.checkpoint_interval / cfg.output.interval))))
+        if cfg.output.snapshot_interval > 0:
+            run.add(on_snapshot, TimeInterval(cfg.output.snapshot_interval))
+        if stop is not None:
+            run.stop_when(stop)
+        run.advance()
     except InstabilityError as exc:
         status = f"failed: {exc}"
         if exc.series is not None:

@@ -19,12 +19,12 @@ REFERENCE = ROOT / "tests" / "data" / "reference_2d_1.2hz.npz"
 def reference_series() -> dict:
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
-    from solver import Simulation, config_from_dict, make_backend
+    from solver import Simulation, config_from_dict, make_backend, run
     cfg = config_from_dict({"tank": {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5},
                             "excitation": {"amplitude": 0.015, "frequency": 1.2},
                             "numerics": {"dimension": 2, "spacing": 0.01, "dt": 5e-4, "t_end": 2.0},
                             "output": {"interval": 0.005}})
-    a = Simulation(cfg, make_backend("numpy", quiet=True)).run().arrays()
+    a = run(Simulation(cfg, make_backend("numpy", quiet=True))).arrays()
     return {k: a[k] for k in ("time", "force", "force_momentum", "cg_iterations", "probe_pressure")}
 
 

@@ -11,10 +11,9 @@ import pytest
 
 from solver.protocol import StaticSetup
 from solver.backend_numpy import NumpyBackend
-from solver.operators import jacobi_pcg
+from solver.operators import jacobi_pcg, lattice_constants
 from solver.gradients import GRADIENT_MODELS
 from solver.kernels import KERNELS
-from solver.operators import lattice_constants
 
 cp = pytest.importorskip("cupy")
 try:
@@ -237,6 +236,7 @@ def test_constructor_cg_option():
 def _series(dim, spacing, backend, steps=200, precision="float64"):
     from solver.config import config_from_dict
     from solver.simulation import Simulation
+    from solver.driver import run
 
     dt = 5e-4
     cfg = config_from_dict({"numerics": {"dimension": dim, "spacing": spacing, "dt": dt, "t_end": steps * dt,
@@ -244,7 +244,7 @@ def _series(dim, spacing, backend, steps=200, precision="float64"):
                             "excitation": {"amplitude": 0.03, "frequency": 1.2},
                             "output": {"interval": 10 * dt}})
     sim = Simulation(cfg, backend)
-    return sim.run().arrays()
+    return run(sim).arrays()
 
 
 @pytest.mark.parametrize("dim,spacing", [(2, 0.02), (3, 0.03)])
@@ -264,6 +264,7 @@ def test_corrected_gradient_with_shifting_matches_numpy():
     from solver.backend import make_backend
     from solver.config import config_from_dict
     from solver.simulation import Simulation
+    from solver.driver import run
 
     dt, spacing, steps = 5e-4, 0.02, 50
     cfg = config_from_dict({"numerics": {"dimension": 2, "spacing": spacing, "dt": dt, "t_end": steps * dt,

@@ -91,3 +91,13 @@ def test_shipped_jobs_load():
     k2 = load_job(root / "kobayashi_2d.toml")
     assert k2.cases[0].config.numerics.dimension == 2 and k2.cases[0].config.numerics.t_end == 10.0
     assert len(load_job(root / "tiny_2d.toml").cases) == 3
+
+
+def test_readme_key_table_is_generated_from_the_config():
+    """The README's job-file key table is `python -m solver.config`'s output, character for character."""
+    from pathlib import Path
+
+    from solver.config import keys_markdown
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    table = keys_markdown()
+    assert table in readme, "README.md's key table differs from solver/config.py: paste `python -m solver.config`"

@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from solver import config_from_dict, make_backend
+from solver import config_from_dict, make_backend, run
 from solver import operators as ops
 from solver.kernels import KERNELS
 from solver.simulation import Simulation
@@ -104,7 +104,7 @@ def test_ppe_matrix_is_symmetric_positive_definite(shape):
                             "excitation": {"amplitude": 0.015, "frequency": 1.2},
                             "numerics": {"dimension": 2, "spacing": 0.025, "dt": 1e-3, "t_end": 0.2}})
     sim = Simulation(cfg, make_backend("numpy"))
-    sim.run()  # a disordered state, not the lattice
+    run(sim)  # a disordered state, not the lattice
     be = sim.backend
     nb = be.neighbours(sim.pos)
     keep = sim.last["keep"]
@@ -193,7 +193,7 @@ def _disordered_scene(dim, rng):
                             "numerics": {"dimension": dim, "spacing": 0.02 if dim == 3 else 0.01, "dt": 1e-3,
                                          "t_end": 0.05}})
     sim = Simulation(cfg, make_backend("numpy"))
-    sim.run()
+    run(sim)
     be = sim.backend
     vel = rng.normal(size=sim.pos.shape)
     p_fw = rng.uniform(0, 2000, sim.nf + sim.nw)

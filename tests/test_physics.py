@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import curve_fit
 
-from solver import InstabilityError, Simulation, config_from_dict, make_backend
+from solver import InstabilityError, Simulation, config_from_dict, make_backend, run
 from solver import boundary, gradients, kernels, ppe, shifting, stabilisers, surface
 
 RHO, G = 1000.0, 9.81
@@ -23,7 +23,7 @@ def run_case(tank=None, excitation=None, numerics=None, output=None, on_sample=N
     cfg = config_from_dict({"tank": tank or {}, "excitation": {"amplitude": 0.0, **(excitation or {})},
                             "numerics": numerics, "output": {"interval": 0.005, **(output or {})}})
     sim = Simulation(cfg, make_backend("numpy"))
-    series = sim.run(on_sample=None if on_sample is None else (lambda s: on_sample(sim, s)))
+    series = run(sim, on_sample=on_sample)
     return sim, series.arrays()
 
 
