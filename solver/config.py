@@ -18,6 +18,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from .scenes import SCENES, make_scene
+
 
 class ConfigError(ValueError):
     """A job-file value is unknown, of the wrong type, or out of range.
@@ -31,6 +33,12 @@ def _f(default, unit: str, doc: str, *, check=None, choices=None, sweepable=True
     if isinstance(default, (list, tuple)):
         return field(default_factory=lambda: tuple(default), metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def _one_of(names) -> str:
+    """'a, b or c'."""
+    names = list(names)
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " or " + names[-1]
 
 
 def positive(v):
@@ -53,8 +61,7 @@ def closed_unit(v):
 class TankConfig:
     """``[tank]``: the tank's shape and how full it is."""
 
-    shape: str = _f("horizontal_cylinder", "-", "Scene: horizontal_cylinder, box or dam_break.",
-                    choices=("horizontal_cylinder", "box", "dam_break"))
+    shape: str = _f("horizontal_cylinder", "-", f"Scene: {_one_of(SCENES)}.", choices=SCENES.keys())
     diameter: float = _f(0.47, "m", "Inner diameter of the horizontal cylinder.", check=positive)
     length: float = _f(0.94, "m",
                        "horizontal_cylinder: length along its axis x (2D force is reported per this length). "
@@ -292,7 +299,8 @@ def config_from_dict(data: dict) -> CaseConfig:
 
 
 def _check_cross(cfg: CaseConfig) -> None:
-    """Checks that involve several keys, and the model names against their registries."""
+    """Checks that involve several keys, the model names against their registries, and the scene's own
+    checks of its [tank] fields (``Scene.check``)."""
     from . import boundary, gradients, kernels, ppe, shifting, stabilisers, surface, wall_force
 
     n = cfg.numerics
@@ -309,13 +317,12 @@ def _check_cross(cfg: CaseConfig) -> None:
     if cfg.output.wall_force not in wall_force.WALL_FORCES:
         raise ConfigError(f"output.wall_force: unknown model {cfg.output.wall_force!r} "
                           f"(known: {', '.join(sorted(wall_force.WALL_FORCES))})")
-    t = cfg.tank
-    size = t.diameter if t.shape == "horizontal_cylinder" else min(t.length, t.height)
+    scene = make_scene(cfg)
+    size = scene.smallest_size
     if n.spacing * 6 > size:
         raise ConfigError(f"numerics.spacing: {n.spacing} m is too coarse for a tank of {size} m "
                           f"(need at least 6 particles across)")
-    if t.shape == "dam_break" and (t.column_width >= t.length or t.column_height >= t.height):
-        raise ConfigError("tank.column_width: the water column must fit inside the box")
+    scene.check()
     if cfg.output.interval < n.dt:
         raise ConfigError(f"output.interval: {cfg.output.interval} s is shorter than numerics.dt = {n.dt} s")
 

@@ -27,7 +27,8 @@ from scipy.spatial import cKDTree
 from . import boundary, ppe, shifting, stabilisers, surface, wall_force
 from .backend import Backend, StaticSetup
 from .config import CaseConfig
-from .geometry import Scene, build_particles, default_gauges, default_probes, make_scene
+from .geometry import build_particles
+from .scenes import Scene, make_scene
 from .operators import lattice_constants
 
 OPERATORS = ("number_density", "gradient", "laplacian")
@@ -99,8 +100,7 @@ class Simulation:
         _, nearest = cKDTree(walls).query(dummies)
         self.dummy_nearest = nearest.astype(np.int64)
         self.dummy_offset = dummies - walls[nearest]
-        offset = self._wall_density_offset(ps) if (n.wall_layout != "lattice"
-                                                   and self.scene.name == "horizontal_cylinder") else None
+        offset = self._wall_density_offset(ps) if self.scene.walls_off_lattice(n.wall_layout) else None
         backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
                                   n.neighbour_skin * l0, n.precision, self.dummy_nearest, self.dummy_offset, offset))
         xp = backend.xp
@@ -129,8 +129,7 @@ class Simulation:
         self.surface_pressure = surface.SURFACE_PRESSURES[n.surface_pressure]
         # <grad 1> and the F-vector, for shifting and the surface's normal
         self.need_vectors = n.shifting != "none" or n.surface_pressure != "zero"
-        size = self.scene.radius if self.scene.name == "horizontal_cylinder" else float(self.scene.half_extent.max())
-        self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * 2 * size)
+        self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * self.scene.characteristic_size)
         self._probe_setup(walls)
         self.wall_force = wall_force.WALL_FORCES[cfg.output.wall_force](self.scene, walls, l0, d, backend)
         self.last = {}
@@ -159,14 +158,14 @@ class Simulation:
 
     def _probe_setup(self, walls):
         out = self.cfg.output
-        probes = np.asarray(out.probes, float) if len(out.probes) else default_probes(self.scene, self.l0)
+        probes = np.asarray(out.probes, float) if len(out.probes) else self.scene.default_probes()
         if probes.ndim != 2 or probes.shape[1] != self.dim:
             raise ValueError(f"output.probes: expected points of {self.dim} coordinates, got {out.probes!r}")
         k = 2 if self.dim == 2 else 4
         _, idx = cKDTree(walls).query(probes, k=k)
         self.probes = probes
         self.probe_index = self.backend.asarray(self.nf + np.atleast_2d(idx), dtype=np.int64)
-        g = np.asarray(out.gauges, float) if len(out.gauges) else default_gauges(self.scene)
+        g = np.asarray(out.gauges, float) if len(out.gauges) else self.scene.default_gauges()
         self.gauges = g.ravel()
         # the rest level of each gauge strip, from the untilted initial lattice
         from dataclasses import replace
