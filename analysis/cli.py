@@ -49,6 +49,7 @@ def _num(v):
 def theory_main(args) -> int:
     """Natural frequencies of the job's tank and the linear force amplitude of each case."""
     from solver.config import ConfigError
+    from solver.scenes import SCENES
 
     try:
         from sweepmps.jobfile import load_job
@@ -84,9 +85,7 @@ def theory_main(args) -> int:
         print(json.dumps({"natural_frequencies_hz": [float(f) for f in freqs], "cases": cases}))
         return 0
     t = first.tank
-    print(f"tank: {t.shape}, fill {t.fill}" + (f", D = {t.diameter} m, L = {t.length} m"
-                                              if t.shape == "horizontal_cylinder" else
-                                              f", {t.length} x {t.width} x {t.height} m"))
+    print(f"tank: {t.shape}, fill {t.fill}, {SCENES[t.shape].dimensions_text(first.to_dict()['tank'])}")
     print("natural frequencies (linear potential flow, transverse modes):")
     anti = modes.antisymmetric[:len(freqs)]
     for k, (f, a) in enumerate(zip(freqs, anti), 1):

@@ -78,6 +78,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
 
+from solver.scenes import SCENES, CircularSegment, RectangularSection
+
 __all__ = ["TankParams", "Modes", "tank_params", "solve_modes", "natural_frequencies", "force_amplitude",
            "rectangular_frequencies", "HALF_FULL_CIRCLE_LAMBDA_R"]
 
@@ -90,7 +92,8 @@ class TankParams:
     """What linear theory needs of a tank: shape, sizes [m], fill [-], g [m/s^2], rho [kg/m^3].
 
     ``length``: the cylinder's axial length (out of plane), or the box's length along the sway y.
-    ``width``: the box's width out of plane (unused for the cylinder).
+    ``width``: the box's width out of plane (unused for the cylinder).  The scene registered as
+    ``shape`` (solver.scenes) says what these make of the section and the length out of plane.
     """
 
     shape: str = "horizontal_cylinder"
@@ -104,7 +107,20 @@ class TankParams:
 
     @property
     def out_of_plane(self) -> float:
-        return self.length if self.shape == "horizontal_cylinder" else self.width
+        """The tank's length out of the section's plane [m] (the solver's 2D force scale)."""
+        return SCENES[self.shape].out_of_plane_length(self)
+
+
+def _section(p: TankParams):
+    """The rest liquid's cross-section, from the scene registered as p.shape (Scene.linear_section);
+    ValueError where linear theory does not apply (an unknown shape, or no rest state: a dam break)."""
+    scene = SCENES.get(p.shape)
+    section = None if scene is None else scene.linear_section(p)
+    if section is None:
+        covered = [name for name, s in SCENES.items() if s.linear_section(p) is not None]
+        names = ", ".join(covered[:-1]) + " and " + covered[-1] if len(covered) > 1 else "".join(covered)
+        raise ValueError(f"tank.shape: linear sloshing theory covers {names}, not {p.shape!r}")
+    return section
 
 
 def tank_params(obj) -> TankParams:
@@ -124,8 +140,7 @@ def tank_params(obj) -> TankParams:
     kw = {k: tank[k] for k in ("shape", "diameter", "length", "width", "height", "fill") if k in tank}
     kw.update({k: fluid[k] for k in ("gravity", "density") if k in fluid})
     p = TankParams(**kw)
-    if p.shape not in ("horizontal_cylinder", "box"):
-        raise ValueError(f"tank.shape: linear sloshing theory covers horizontal_cylinder and box, not {p.shape!r}")
+    _section(p)
     if not 0 < p.fill < 1:
         raise ValueError(f"tank.fill: must lie in (0, 1), got {p.fill!r}")
     return p
@@ -211,18 +226,22 @@ def _box_mesh(length: float, depth: float, n: int):
     return MeshTri2.from_mesh(m1), depth, length * depth
 
 
+# the mesh of each kind of cross-section a scene can give (Scene.linear_section)
+_SECTION_MESHES = {
+    CircularSegment: lambda s, n: _segment_mesh(s.radius, s.fill, n),
+    RectangularSection: lambda s, n: _box_mesh(s.length, s.depth, n),
+}
+
+
 # ------------------------------------------------------------------- the solve
 @functools.lru_cache(maxsize=64)
 def _solve_cached(p: TankParams, resolution: int) -> Modes:
     from skfem import Basis, ElementTriP2, FacetBasis, LinearForm, asm
     from skfem.models.poisson import laplace, mass
 
-    if p.shape == "horizontal_cylinder":
-        mesh, zf, area = _segment_mesh(0.5 * p.diameter, p.fill, resolution)
-        scale = p.diameter
-    else:
-        mesh, zf, area = _box_mesh(p.length, p.fill * p.height, resolution)
-        scale = max(p.length, p.height)
+    section = _section(p)
+    mesh, zf, area = _SECTION_MESHES[type(section)](section, resolution)
+    scale = section.size
     e = ElementTriP2()
     basis = Basis(mesh, e)
     bf = mesh.boundary_facets()

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from solver.scenes import SCENES, Scene
+
 from . import reference
 from .peaks import PeakStats, period_peaks
 
@@ -177,10 +179,8 @@ def _tank_text(cfg: dict) -> str:
     t = cfg.get("tank", {})
     n = cfg.get("numerics", {})
     shape = t.get("shape", "?")
-    if shape == "horizontal_cylinder":
-        s = f"horizontal cylinder D = {t.get('diameter')} m, L = {t.get('length')} m"
-    else:
-        s = f"{shape} {t.get('length')} x {t.get('width')} x {t.get('height')} m"
+    scene = SCENES.get(shape)   # a dataset's tank may be of a scene no longer registered: the plain sizes then
+    s = f"{scene.title} {scene.dimensions_text(t)}" if scene else f"{shape} {Scene.dimensions_text(t)}"
     return (s + f", fill {t.get('fill')}; {n.get('dimension', '?')}D, l0 = {n.get('spacing')} m, "
             f"dt = {n.get('dt')} s, t_end = {n.get('t_end')} s")
 
