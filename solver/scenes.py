@@ -465,6 +465,11 @@ class DamBreak(Box):
             from .config import ConfigError
             raise ConfigError("tank.column_width: the water column must fit inside the box")
 
+    def liquid_volume(self) -> float:
+        """The column's volume: column_width x column_height (x the box's width in 3D, force_scale in 2D)."""
+        width = float(np.prod(2 * self.half_extent[:-2])) if self.dimension == 3 else 1.0
+        return width * self.column_width * self.fill_depth * self.force_scale
+
     def initial_liquid(self, p, slope: float):
         d = self.dimension
         y0 = self.centre[d - 2] - self.half_extent[d - 2]
