@@ -7,6 +7,11 @@ The sweep CLI (sweepmps.cli) adds these as sub-commands::
 
 Both return an exit status: 0 on success, 2 on a user mistake (one line on stderr).
 Run standalone with ``python -m analysis.cli theory JOB.toml`` / ``analyze DIR``.
+
+Job files are read with :mod:`sweepfiles.jobfile` (the layer below both the sweep
+and the analysis), so that the analysis never imports the sweep framework.
+``analyze`` draws its figures headless: it selects matplotlib's Agg backend
+before :mod:`analysis.figures` is imported (importing that module sets none).
 """
 
 from __future__ import annotations
@@ -50,10 +55,8 @@ def theory_main(args) -> int:
     """Natural frequencies of the job's tank and the linear force amplitude of each case."""
     from solver.config import ConfigError
 
-    try:
-        from sweepmps.jobfile import load_job
-    except ImportError as exc:
-        return _err(f"the job-file reader (sweepmps.jobfile) is not available: {exc}")
+    from sweepfiles.jobfile import load_job
+
     from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, solve_modes
 
     res = args.resolution or DEFAULT_RESOLUTION
@@ -105,6 +108,9 @@ def theory_main(args) -> int:
 
 def analyze_main(args) -> int:
     """Figures and DIR/analysis/report.md of a finished (or partial) sweep."""
+    import matplotlib
+
+    matplotlib.use("Agg")       # a command line writes files: no window, whatever the environment says
     from .report import AnalysisError, build_report
 
     try:

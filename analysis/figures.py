@@ -1,18 +1,23 @@
-"""Figures of a sweep (matplotlib, Agg backend): the paper's Fig. 3/5, Fig. 6 and Fig. 4."""
+"""Figures of a sweep (matplotlib): the paper's Fig. 3/5, Fig. 6 and Fig. 4.
+
+Importing this module selects no matplotlib backend: whoever draws headless
+chooses one first (``sweepmps analyze`` selects Agg, :func:`analysis.cli.analyze_main`).
+Snapshots are read with :func:`sweepfiles.snapshots.read_snapshots`, the reader of
+the schema the sweep writes.
+"""
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from sweepfiles.snapshots import read_snapshots
 
-from . import reference  # noqa: E402
-from .peaks import lowpass  # noqa: E402
+from . import reference
+from .peaks import lowpass
 
 __all__ = ["force_histories", "peak_force_vs_frequency", "flow_snapshots"]
 
@@ -100,47 +105,18 @@ def peak_force_vs_frequency(records, path, *, natural_hz=None):
     return Path(path)
 
 
-def _read_snapshots(path):
-    """[(time, position, pressure, wall_position)] of one case's snapshot file; [] if unreadable."""
-    try:
-        import h5py
-    except ImportError:
-        return []
-    out = []
-    try:
-        with h5py.File(path, "r") as h:
-            for name, g in h.items():
-                if not hasattr(g, "keys") or "position" not in g:
-                    continue
-                t = float(g.attrs.get("time", np.nan))
-                pos = np.asarray(g["position"])
-                p = np.asarray(g["pressure"]) if "pressure" in g else np.zeros(len(pos))
-                wall = np.asarray(g["wall_position"]) if "wall_position" in g else None
-                if "type" in g:             # all particles with type codes (0 fluid, 1 wall, 2 dummy)
-                    kind = np.asarray(g["type"])
-                    if kind.shape[0] == pos.shape[0]:
-                        if wall is None:
-                            wall = pos[kind == 1]
-                        fl = kind == 0
-                        pos = pos[fl]
-                        p = p[fl] if p.shape[0] == fl.shape[0] else p[:pos.shape[0]]
-                out.append((t, pos, p, wall))
-    except (OSError, KeyError, ValueError):
-        return []
-    out.sort(key=lambda s: (not math.isfinite(s[0]), s[0]))
-    return out
+def flow_snapshots(records, folder, path):
+    """Fig. 4: for each case with snapshots, the one nearest the largest |F_y| of the last periods; path or None.
 
-
-def flow_snapshots(records, snapshot_dir, path):
-    """Fig. 4: for each case with snapshots, the one nearest the largest |F_y| of the last periods; path or None."""
-    snapshot_dir = Path(snapshot_dir)
-    if not snapshot_dir.is_dir():
+    ``folder`` is the sweep's :class:`sweepfiles.layout.ResultFolder` (where the snapshot files are).
+    """
+    if not folder.snapshots_dir.is_dir():
         return None
     panels = []
     for r in records:
         if not r.case_id:
             continue
-        snaps = _read_snapshots(snapshot_dir / f"{r.case_id}.h5")
+        snaps = read_snapshots(folder.snapshot_file(r.case_id))
         if not snaps:
             continue
         ok = np.isfinite(r.force_y)

@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy import signal
 
-__all__ = ["lowpass", "peak_force", "period_peaks", "PeakStats", "steady_onset", "double_peaks"]
+__all__ = ["lowpass", "period_maxima", "peak_force", "period_peaks", "PeakStats", "steady_onset", "double_peaks"]
 
 
 def lowpass(time, sig, cutoff_hz):
@@ -92,6 +92,20 @@ def _period_maxima(t, f_abs, frequency, skip_periods):
     return np.asarray(out)
 
 
+def period_maxima(time, force_y, frequency, skip_periods=0, cutoff_factor=4.0) -> np.ndarray:
+    """Per-period maxima of the filtered |F_y| [N], one per complete period from ``skip_periods`` on.
+
+    The force is low-pass filtered (:func:`lowpass`, cutoff ``cutoff_factor * frequency``);
+    period k covers [t0 + k T, t0 + (k+1) T) with t0 the first sample's time; a period with
+    fewer than two samples gives NaN.  The samples are taken as they are (no NaN removal:
+    :func:`peak_force` cleans the series first).  :func:`peak_force` is the mean of these
+    maxima; the sweep's ``stop_when_periodic`` test watches their spread.
+    """
+    t = np.asarray(time, float)
+    f = lowpass(t, np.asarray(force_y, float), cutoff_factor * frequency)
+    return _period_maxima(t, np.abs(f), frequency, skip_periods)
+
+
 def peak_force(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0) -> float:
     """Mean of the per-period maxima of |F_y| [N] after the first ``skip_periods`` periods.
 
@@ -104,8 +118,7 @@ def peak_force(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0) -> f
     t, f = _clean(time, force_y)
     if t.size < 4:
         return float("nan")
-    ff = lowpass(t, f, cutoff_factor * frequency)
-    maxima = _period_maxima(t, np.abs(ff), frequency, skip_periods)
+    maxima = period_maxima(t, f, frequency, skip_periods, cutoff_factor)
     maxima = maxima[np.isfinite(maxima)]
     if maxima.size == 0:
         return float("nan")

@@ -17,6 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from sweepfiles.layout import ResultFolder
+from sweepfiles.netcdf import open_netcdf
+
 from . import reference
 from .peaks import PeakStats, period_peaks
 
@@ -74,15 +77,11 @@ def _scalar(da, default=None):
 
 
 def open_dataset(path):
-    import xarray as xr
-
-    last = None
-    for engine in (None, "h5netcdf", "scipy"):
-        try:
-            return xr.open_dataset(path, engine=engine) if engine else xr.open_dataset(path)
-        except Exception as exc:   # noqa: BLE001 - try the next engine
-            last = exc
-    raise AnalysisError(f"{path}: cannot read the dataset ({last})")
+    """A netCDF dataset, read with the sweep's engine fallback (:func:`sweepfiles.netcdf.open_netcdf`)."""
+    try:
+        return open_netcdf(path)
+    except OSError as exc:
+        raise AnalysisError(f"{path}: cannot read the dataset ({exc})") from None
 
 
 def load_sweep(directory):
@@ -92,9 +91,9 @@ def load_sweep(directory):
         raise AnalysisError(f"{directory}: no such folder")
     if not d.is_dir():
         raise AnalysisError(f"{directory}: not a folder (give the sweep's output folder)")
-    path = d / "sweep.nc"
+    path = ResultFolder(d).sweep_file
     if not path.exists():
-        raise AnalysisError(f"{directory}: no sweep.nc here (run the sweep first, or give its output folder)")
+        raise AnalysisError(f"{directory}: no {path.name} here (run the sweep first, or give its output folder)")
     return open_dataset(path)
 
 
@@ -239,7 +238,8 @@ def build_report(directory, *, skip_periods=3, cutoff_factor=4.0) -> Path:
         records = case_records(ds, skip_periods=skip_periods, cutoff_factor=cutoff_factor)
     finally:
         ds.close()
-    out = Path(directory) / "analysis"
+    folder = ResultFolder(directory)
+    out = folder.analysis_dir
     out.mkdir(parents=True, exist_ok=True)
     natural = None
     if records and records[0].config:
@@ -253,7 +253,7 @@ def build_report(directory, *, skip_periods=3, cutoff_factor=4.0) -> Path:
         "Peak force against frequency (paper Fig. 6)": fig.peak_force_vs_frequency(
             records, out / "peak_force.png", natural_hz=natural),
         "Flow snapshots coloured by pressure (paper Fig. 4)": fig.flow_snapshots(
-            records, Path(directory) / "snapshots", out / "snapshots.png"),
+            records, folder, out / "snapshots.png"),
     }
     report = out / "report.md"
     report.write_text(markdown(records, {k: (str(v) if v else None) for k, v in figs.items()}, directory, natural))
