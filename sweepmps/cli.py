@@ -10,11 +10,16 @@
 Exit status: 0 success, 1 some case failed, 2 a usage or input mistake
 (reported as one line on stderr before anything runs).
 Under ``mpiexec -n N`` / ``srun`` every rank runs cases from a shared queue.
+
+This outermost layer is the one place that reads the test hooks from the
+environment (:func:`hooks_from_env`: ``SWEEPMPS_FAIL_CASE``, ``SWEEPMPS_FAIL_AT``,
+``SWEEPMPS_SAMPLE_DELAY``, see README "Environment") and hands them to the runner.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -70,12 +75,34 @@ def _lazy(command: str, argv: list) -> int:
     return int(fn(args) or 0)
 
 
+def hooks_from_env(environ=None):
+    """The test hooks (:class:`sweepmps.hooks.RunHooks`) set in the environment (none by default).
+
+    ``SWEEPMPS_FAIL_CASE=SUBSTR[,SUBSTR...]`` (``*``: every case), ``SWEEPMPS_FAIL_AT=N``
+    (default 3), ``SWEEPMPS_SAMPLE_DELAY=SECONDS`` (default 0); empty values count as unset.
+    """
+    from .hooks import RunHooks
+
+    env = os.environ if environ is None else environ
+    return RunHooks(fail_cases=tuple(env.get("SWEEPMPS_FAIL_CASE", "").split(",")),
+                    fail_at=int(env.get("SWEEPMPS_FAIL_AT", "3") or 3),
+                    sample_delay=float(env.get("SWEEPMPS_SAMPLE_DELAY", "0") or 0))
+
+
 def cmd_run(args) -> int:
-    from .jobfile import JobError, load_job
+    from sweepfiles.jobfile import JobError, load_job
+
     from .mpi import world
     from .runner import run_job
 
     comm = world()
+    try:
+        hooks = hooks_from_env()
+    except ValueError as exc:
+        if comm.rank == 0:
+            print(f"sweepmps: error: a test hook in the environment (SWEEPMPS_FAIL_AT, SWEEPMPS_SAMPLE_DELAY): {exc}",
+                  file=sys.stderr)
+        return 2
     try:
         job = load_job(args.job, args.overrides)
     except JobError as exc:
@@ -83,20 +110,20 @@ def cmd_run(args) -> int:
             print(f"sweepmps: error: {exc}", file=sys.stderr)
         return 2
     out = args.out or _default_out(args.job)
-    return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm)
+    return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm, hooks=hooks)
 
 
 def cmd_gather(args) -> int:
-    from .dataset import gather
+    from .folder import OutputFolder
 
-    d = Path(args.dir)
-    if not (d / "job.json").is_file():
-        print(f"sweepmps: error: {d}: not a sweepmps output folder (no job.json)", file=sys.stderr)
+    d = OutputFolder(args.dir)
+    if not d.has_job():
+        print(f"sweepmps: error: {d.root}: not a sweepmps output folder (no {d.job_file.name})", file=sys.stderr)
         return 2
     try:
-        path = gather(d, args.output)
+        path = d.gather(args.output)
     except (OSError, ValueError) as exc:
-        print(f"sweepmps: error: gather {d}: {exc}", file=sys.stderr)
+        print(f"sweepmps: error: gather {d.root}: {exc}", file=sys.stderr)
         return 2
     print(f"sweepmps: wrote {path}", file=sys.stderr)
     return 0

@@ -1,23 +1,25 @@
-"""netCDF output: one file per case (``DIR/cases/<case_id>.nc``) and the gathered ``DIR/sweep.nc``.
+"""The netCDF schema of a sweep: one dataset per case (``cases/<case_id>.nc``) and the gathered sweep.
 
-Engines, in order of preference: h5netcdf (netCDF4/HDF5 format), netCDF4,
-scipy (netCDF3, for machines without netCDF/HDF5 Python packages).  Reading
-tries whichever engine can open the file.  Files are written under a temporary
-name and renamed (atomic on POSIX file systems).
+:func:`case_dataset` builds a case's dataset (its time series and scalars,
+with units and long names); :func:`sweep_dataset` stacks the cases' datasets
+on the sweep grid (one dimension per swept key).  Where the files lie is
+:class:`sweepmps.folder.OutputFolder`'s business; which netCDF engine writes
+and reads them is :mod:`sweepfiles.netcdf`'s.
 """
 
 from __future__ import annotations
 
 import datetime
-import importlib
 import json
-import os
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from .jobfile import case_from_dict, dim_names
+from analysis import peaks
+from sweepfiles import netcdf
+from sweepfiles.jobfile import dim_names
+# the engines are sweepfiles.netcdf's; these names stay importable from here, where they used to live
+from sweepfiles.netcdf import available_engines, write_engine, write_netcdf  # noqa: F401
 
 COMPONENTS = ["x", "y", "z"]
 
@@ -56,74 +58,9 @@ STRING_VARS = {
 }
 
 
-# ------------------------------------------------------------------------------------------ engines
-def available_engines() -> list[str]:
-    out = []
-    for engine, module in (("h5netcdf", "h5netcdf"), ("netcdf4", "netCDF4"), ("scipy", "scipy.io")):
-        try:
-            importlib.import_module(module)
-            out.append(engine)
-        except ImportError:
-            pass
-    return out
-
-
-def write_engine() -> str:
-    forced = os.environ.get("SWEEPMPS_NETCDF_ENGINE")
-    engines = available_engines()
-    if forced:
-        return forced
-    if not engines:
-        raise RuntimeError("no netCDF engine: install h5netcdf (or netCDF4, or scipy)")
-    return engines[0]
-
-
-def _sanitize_attrs(attrs: dict) -> dict:
-    out = {}
-    for k, v in attrs.items():
-        if isinstance(v, bool):
-            v = int(v)
-        elif isinstance(v, (dict, list, tuple)):
-            v = json.dumps(v)
-        elif v is None:
-            v = ""
-        out[k] = v
-    return out
-
-
-def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` atomically (temporary name, then os.replace)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    engine = write_engine()
-    ds = ds.copy()
-    ds.attrs = _sanitize_attrs(dict(ds.attrs, netcdf_engine=engine))
-    for v in ds.variables.values():
-        v.attrs = _sanitize_attrs(v.attrs)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        ds.to_netcdf(tmp, engine=engine)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
-
-
 def open_netcdf(path) -> xr.Dataset:
-    """Load a file written by :func:`write_netcdf` with whichever engine can read it (in memory, file closed)."""
-    errors = []
-    for engine in available_engines():
-        try:
-            ds = xr.load_dataset(path, engine=engine)
-        except Exception as exc:  # wrong format for this engine
-            errors.append(f"{engine}: {exc}")
-            continue
-        for name in list(STRING_VARS):
-            if name in ds and ds[name].dtype.kind == "S":
-                ds[name] = ds[name].astype(str)
-        return ds
-    raise OSError(f"{path}: cannot read ({'; '.join(errors) or 'no netCDF engine'})")
+    """Load a case file or ``sweep.nc`` (any engine, in memory, file closed; string variables as str)."""
+    return netcdf.open_netcdf(path, strings=STRING_VARS)
 
 
 # --------------------------------------------------------------------------------------- case files
@@ -180,67 +117,24 @@ def _version() -> str:
         return __version__
 
 
-def case_status(path) -> str | None:
-    """The status string stored in a case file, or None if it does not exist / cannot be read."""
-    path = Path(path)
-    if not path.exists():
-        return None
-    try:
-        ds = open_netcdf(path)
-    except OSError:
-        return None
-    return str(ds["status"].values[()]) if "status" in ds else None
+# ------------------------------------------------------------------------------------------- sweep
+def sweep_dataset(cases: list, per_case: dict, keys: list, sweep_values: dict, job_attrs: dict) -> xr.Dataset:
+    """Stack the cases' datasets (``per_case``: case_id -> dataset) on the sweep grid.
 
-
-# ------------------------------------------------------------------------------------------- gather
-def read_job_json(out_dir) -> dict:
-    p = Path(out_dir) / "job.json"
-    if not p.exists():
-        raise FileNotFoundError(f"{out_dir}: no job.json (not a sweepmps output folder)")
-    return json.loads(p.read_text())
-
-
-def _checkpoint_arrays(path) -> dict:
-    import h5py
-
-    with h5py.File(path, "r") as h:
-        return {k: h["series"][k][()] for k in h["series"]}
-
-
-def gather(out_dir, path=None) -> Path:
-    """Build ``DIR/sweep.nc`` from the case files that exist (others: status 'unfinished', data NaN)."""
-    from .peaks import peak_force
-
-    out_dir = Path(out_dir)
-    meta = read_job_json(out_dir)
-    keys = meta["sweep_keys"]
+    One dimension per swept key (``keys``, values ``sweep_values[key]``), then each
+    variable's own dimensions padded with NaN to the longest case.  A case without a
+    variable gets NaN (status: 'unfinished').  The peak force is recomputed from the
+    gathered force (:func:`analysis.peaks.peak_force`, the one definition).  ``job_attrs``
+    (job_path, job_text, base_config, sweep_keys, overrides, job_fingerprint) become
+    global attributes beside the title, version, creation time and case counts.
+    """
     dims = dim_names(keys)
-    cases = [case_from_dict(c) for c in meta["cases"]]
-    shape = tuple(len(meta["sweep_values"][k]) for k in keys)
-    per_case = {}
-    for c in cases:
-        f = out_dir / "cases" / f"{c.case_id}.nc"
-        ds = None
-        if f.exists():
-            try:
-                ds = open_netcdf(f)
-            except OSError:
-                ds = None
-        if ds is None:
-            ck = out_dir / "checkpoints" / f"{c.case_id}.h5"
-            arrays = {}
-            if ck.exists():
-                try:
-                    arrays = _checkpoint_arrays(ck)
-                except Exception:
-                    arrays = {}
-            ds = case_dataset(c, arrays, status="unfinished")
-        per_case[c.case_id] = ds
+    shape = tuple(len(sweep_values[k]) for k in keys)
     size = {d: max((per_case[c.case_id].sizes.get(d, 0) for c in cases), default=0) for d in ("time", "probe", "gauge")}
     size["component"] = 3
     coords = {}
     for k, d in zip(keys, dims):
-        vals = [None] * len(meta["sweep_values"][k])
+        vals = [None] * len(sweep_values[k])
         for c in cases:
             vals[c.index[keys.index(k)]] = c.values[k]
         vals = [str(v).lower() if isinstance(v, bool) else v for v in vals]
@@ -274,7 +168,7 @@ def gather(out_dir, path=None) -> Path:
                 arr[c.index] = "unfinished"
         data[name] = (tuple(dims) + vdims, arr, dict(proto.attrs))
     ds = xr.Dataset(data, coords=coords)
-    # peak force from the gathered force (analysis.peaks when available)
+    # peak force from the gathered force
     if "force" in ds and "sample_time" in ds:
         pk = np.full(shape, np.nan)
         for c in cases:
@@ -282,17 +176,14 @@ def gather(out_dir, path=None) -> Path:
             fy = ds["force"].values[c.index][:, 1]
             ok = np.isfinite(t) & np.isfinite(fy)
             if ok.sum() > 4:
-                pk[c.index] = peak_force(t[ok], fy[ok], c.config.excitation.frequency)
+                pk[c.index] = peaks.peak_force(t[ok], fy[ok], c.config.excitation.frequency)
         units, long = SCALAR_VARS["peak_force"]
         ds["peak_force"] = (tuple(dims), pk, {"units": units, "long_name": long})
-    ds.attrs = {"title": "sweepmps parameter sweep", "job_path": meta.get("job_path", ""),
-                "job_text": meta.get("job_text", ""), "base_config": json.dumps(meta.get("base_config", {})),
-                "sweep_keys": json.dumps(keys), "overrides": json.dumps(meta.get("overrides", [])),
-                "job_fingerprint": meta.get("fingerprint", ""), "sweepmps_version": _version(),
+    ds.attrs = {"title": "sweepmps parameter sweep", **job_attrs, "sweepmps_version": _version(),
                 "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                 "n_cases": len(cases),
                 "n_ok": int(sum(str(s) == "ok" for s in np.ravel(ds["status"].values))) if "status" in ds else 0}
-    return write_netcdf(ds, path or out_dir / "sweep.nc")
+    return ds
 
 
 def _unit(key: str) -> str:
