@@ -31,7 +31,7 @@ if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
 
 from solver import Simulation, config_from_dict, make_backend, run  # noqa: E402
 
-PHASES = {"neighbours": ("neighbours",), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
+PHASES = {"neighbours": ("neighbour_list", "pairs"), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
           "ppe_assembly": ("divergence", "ppe_matrix"), "cg": ("pcg",),
           "gradient_viscosity_collisions": ("pressure_gradient", "viscous_acceleration", "collision")}
 

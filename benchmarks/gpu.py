@@ -38,7 +38,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-PHASES = {"neighbours": "neighbour search", "number_density": "density+surface",
+PHASES = {"neighbour_list": "neighbour search", "pairs": "neighbour search", "number_density": "density+surface",
           "f_vector_norm": "density+surface", "fluid_wall_contact": "density+surface",
           "divergence": "PPE assembly", "ppe_matrix": "PPE assembly", "pcg": "CG",
           "viscous_acceleration": "viscosity", "collision": "collision",

@@ -1,8 +1,8 @@
 """The NumPy backend: Verlet pair lists (SciPy k-d trees) and vectorised scatter-adds.
 
 The CPU path that CI and laptops run; it implements :class:`solver.protocol.Backend`, and
-its operators are tested against the pair-list definitions of :mod:`solver.operators`.  Pairs come in two lists, rebuilt only when some fluid
-particle has moved more than half the skin since the last build:
+its operators are tested against the pair-list definitions of :mod:`solver.operators`.  Pairs come in two lists (a :class:`CandidateList`, rebuilt only when some
+fluid particle has moved more than half the skin since the last build):
 
 * fluid-fluid (``ff``): each unordered pair once;
 * fluid-boundary (``fb``): fluid i with wall or dummy particle b.
@@ -88,6 +88,31 @@ class Neighbours:
     cache: dict = field(default_factory=dict)   # per-step values several operators share (corrective matrix)
 
 
+@dataclass(frozen=True, eq=False)
+class CandidateList:
+    """The neighbour list as a value (JAX-MD's ``nbrs = nbrs.update(r)``): Verlet candidates built at
+    ``reference`` positions, fluid-fluid (each pair once) and fluid-boundary (walls first, ``n_fw``).
+
+    :meth:`update` returns the same list while no fluid particle has moved more than half the skin
+    since ``reference``, else a fresh build; a checkpoint stores ``reference`` and a resumed run builds
+    the same list from it.
+    """
+
+    reference: np.ndarray
+    ff_i: np.ndarray
+    ff_j: np.ndarray
+    fb_i: np.ndarray
+    fb_j: np.ndarray
+    n_fw: int
+    half_skin2: float
+    build: object            # the backend's neighbour_list
+
+    def update(self, pos) -> "CandidateList":
+        if self.reference.shape != pos.shape or np.max(np.sum((pos - self.reference) ** 2, axis=1)) > self.half_skin2:
+            return self.build(pos)
+        return self
+
+
 @register_backend("numpy")
 class NumpyBackend:
     xp = np
@@ -114,45 +139,31 @@ class NumpyBackend:
         self.r_cut = self.r_max + s.skin
         self.boundary_positions = np.asarray(s.positions[self.nf:], dtype=self.dtype)
         self.tree_b = cKDTree(self.boundary_positions)
-        self._ref_positions = None
-        self._candidates = None
         walls = static_walls(s, self.tree_b)
         self.wall_static_density, self.wall_static_moment = walls.density, walls.moment
         self.ww_i, self.ww_j, self.ww_w = walls.ww_i, walls.ww_j, walls.ww_w
         self._diag_index = np.arange(self.nf + self.nw, dtype=np.int32)
 
     # ------------------------------------------------------------- neighbours
-    def _rebuild(self, pos):
+    def neighbour_list(self, pos) -> "CandidateList":
+        """Verlet candidates at fluid positions ``pos``: pairs closer than r_max + skin (a fresh build)."""
         tree_f = cKDTree(pos)
         ff = tree_f.query_pairs(self.r_cut, output_type="ndarray")
         fb = tree_f.sparse_distance_matrix(self.tree_b, self.r_cut, output_type="ndarray")
         bi, bj = fb["i"].astype(np.int32), fb["j"].astype(np.int32)
         order = np.argsort(bj >= self.nw, kind="stable")      # wall neighbours first, then dummies
         bi, bj = bi[order], bj[order]
-        self.n_fw = int(np.count_nonzero(bj < self.nw))
-        self._candidates = (ff[:, 0].astype(np.int32), ff[:, 1].astype(np.int32), bi, bj)
-        self._ref_positions = pos.copy()
         self.n_builds += 1
+        return CandidateList(pos.copy(), ff[:, 0].astype(np.int32), ff[:, 1].astype(np.int32), bi, bj,
+                             int(np.count_nonzero(bj < self.nw)), (0.5 * self.s.skin) ** 2, self.neighbour_list)
 
-    def reference_positions(self):
-        """Positions at which the current candidate lists were built (saved in checkpoints)."""
-        return self._ref_positions
+    def pairs(self, nbrs: "CandidateList", pos) -> Neighbours:
+        """Pair geometry at fluid positions ``pos`` from candidates ``nbrs`` valid for them.
 
-    def restore_neighbours(self, ref) -> None:
-        """Rebuild the candidate lists at saved reference positions, so a resumed run sums in the same order."""
-        self._rebuild(np.asarray(ref))
-
-    def neighbours(self, pos) -> Neighbours:
-        """Pair geometry at fluid positions ``pos`` (Nf, D), rebuilding the candidates when the skin is used up.
-
-        The candidate lists hold the pairs closer than r_max + skin at the last
-        build; each step keeps those closer than r_max (every operator's pairs),
-        so that no operator pays for the skin.
+        Keeps the candidates closer than r_max (every operator's pairs), so that no operator pays for
+        the skin.
         """
-        if (self._candidates is None or self._ref_positions.shape != pos.shape
-                or np.max(np.sum((pos - self._ref_positions) ** 2, axis=1)) > (0.5 * self.s.skin) ** 2):
-            self._rebuild(pos)
-        ci, cj, bi, bj = self._candidates
+        ci, cj, bi, bj = nbrs.ff_i, nbrs.ff_j, nbrs.fb_i, nbrs.fb_j
         r2_max = self.r_max * self.r_max
         rij = _rows(pos, cj) - _rows(pos, ci)
         r2 = _rowdot(rij, rij)
@@ -162,8 +173,12 @@ class NumpyBackend:
         r2 = _rowdot(rib, rib)
         fb_in = np.flatnonzero(r2 < r2_max)
         fb = PairGeometry(bi.take(fb_in), bj.take(fb_in), _rows(rib, fb_in), np.sqrt(r2.take(fb_in)))
-        n_fw = int(np.searchsorted(fb_in, self.n_fw))
+        n_fw = int(np.searchsorted(fb_in, nbrs.n_fw))
         return Neighbours(ff, fb, pos, n_fw)
+
+    def neighbours(self, pos) -> Neighbours:
+        """The pair geometry at ``pos`` from candidates built there (tests and one-off evaluations)."""
+        return self.pairs(self.neighbour_list(pos), pos)
 
     def _w(self, g: PairGeometry, op: str):
         re = self.s.radii[op]

@@ -1,7 +1,7 @@
 """One frozen, validated configuration per case.
 
 The configuration maps one-to-one onto the TOML job file: each dataclass below
-is one table (``[tank]``, ``[fluid]``, ``[excitation]``, ``[numerics]``,
+is one table (``[tank]``, ``[fluid]``, ``[excitation]``, ``[numerics]``, ``[run]``,
 ``[output]``) and each field is one key.  Every field documents its unit and
 default in its metadata; :func:`config_from_dict` rejects unknown keys, wrong
 types and out-of-range values with a :class:`ConfigError` that names the key.
@@ -167,10 +167,7 @@ class NumericsConfig:
                         "particles, float64 CG).  The NumPy backend, the reference, computes mixed in float64 and "
                         "float32 with float32 positions but a float64 PPE solve.",
                         choices=("float64", "float32", "mixed"))
-    stop_when_periodic: bool = _f(False, "-", "End the case once the per-period force peaks settle (sweep framework).")
-    periodic_tolerance: float = _f(0.03, "-", "stop_when_periodic: relative spread of the last periodic_periods peaks.",
-                                   check=positive)
-    periodic_periods: int = _f(4, "periods", "stop_when_periodic: number of periods compared.", check=positive)
+
 
 
 @dataclass(frozen=True)
@@ -192,6 +189,16 @@ class OutputConfig:
 
 
 @dataclass(frozen=True)
+class RunConfig:
+    """``[run]``: how the sweep framework runs a case (not the physics)."""
+
+    stop_when_periodic: bool = _f(False, "-", "End the case once the per-period force peaks settle.")
+    periodic_tolerance: float = _f(0.03, "-", "stop_when_periodic: relative spread of the last periodic_periods peaks.",
+                                   check=positive)
+    periodic_periods: int = _f(4, "periods", "stop_when_periodic: number of periods compared.", check=positive)
+
+
+@dataclass(frozen=True)
 class CaseConfig:
     """One case: every table of the job file, resolved and validated."""
 
@@ -200,6 +207,7 @@ class CaseConfig:
     excitation: ExcitationConfig = field(default_factory=ExcitationConfig)
     numerics: NumericsConfig = field(default_factory=NumericsConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
+    run: RunConfig = field(default_factory=RunConfig)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Plain nested dict (lists for tuples), suitable for TOML/JSON/netCDF attributes."""
@@ -223,7 +231,13 @@ TABLE_CLASSES = {
     "excitation": ExcitationConfig,
     "numerics": NumericsConfig,
     "output": OutputConfig,
+    "run": RunConfig,
 }
+
+# keys that moved to another table: an old job file using one gets told where it is now
+MOVED_KEYS = {"numerics.stop_when_periodic": "run.stop_when_periodic",
+              "numerics.periodic_tolerance": "run.periodic_tolerance",
+              "numerics.periodic_periods": "run.periodic_periods"}
 
 
 def _plain(v):
@@ -238,6 +252,8 @@ def field_info(key: str) -> dataclasses.Field:
     if table not in TABLE_CLASSES:
         raise ConfigError(f"{key}: unknown table '{table}' (tables: {', '.join(TABLE_CLASSES)})")
     fields = {f.name: f for f in dataclasses.fields(TABLE_CLASSES[table])}
+    if key in MOVED_KEYS:
+        raise ConfigError(f"{key}: moved to {MOVED_KEYS[key]} (the [{MOVED_KEYS[key].split('.')[0]}] table)")
     if name not in fields:
         raise ConfigError(f"{key}: unknown key '{name}' in [{table}] (keys: {', '.join(fields)})")
     return fields[name]

@@ -81,15 +81,18 @@ class Backend(Protocol):
     def setup(self, static: StaticSetup) -> None:
         """Take the case's particles and constants; walls and dummies never move after this."""
 
+    def neighbour_list(self, fluid_positions):
+        """The neighbour list, a value: Verlet candidates within the largest radius + skin, built at
+        these fluid positions (Nf, D).  It has ``reference`` (the positions it was built at: what a
+        checkpoint stores) and ``update(positions)``, which returns the same list while no fluid
+        particle has moved more than half the skin, else a fresh one (JAX-MD's nbrs = nbrs.update(r))."""
+
+    def pairs(self, nbrs, fluid_positions):
+        """Pair geometry ``nb`` at fluid positions (Nf, D) from a neighbour list valid for them: every
+        fluid-fluid and fluid-boundary pair closer than the largest radius."""
+
     def neighbours(self, fluid_positions):
-        """Pair geometry ``nb`` at fluid positions (Nf, D): every fluid-fluid and fluid-boundary pair
-        closer than the largest radius (Verlet candidate lists, rebuilt after half the skin)."""
-
-    def reference_positions(self):
-        """Fluid positions at which the current candidate lists were built (saved in checkpoints)."""
-
-    def restore_neighbours(self, reference) -> None:
-        """Rebuild the candidate lists at saved reference positions (a resumed run sums in the same order)."""
+        """``pairs(neighbour_list(x), x)``: the pair geometry from a fresh build (tests, one-off evaluations)."""
 
     # -- number density and free surface ---------------------------------------------------------
     def number_density(self, nb):

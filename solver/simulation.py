@@ -108,6 +108,7 @@ class Simulation:
         self.dummy_offset_dev = backend.asarray(self.dummy_offset)
         self.dummy_nearest_dev = backend.asarray(self.dummy_nearest, dtype=np.int64)
         self.t, self.steps = 0.0, 0
+        self.nbrs = None          # the neighbour list (a value the state carries: nbrs = nbrs.update(r))
         self.surface_detector = surface.SURFACE_DETECTORS[n.surface_detector]
         self.need_f = surface.needs_f_vector(n.surface_detector)
         self.source = ppe.PPE_SOURCES[n.ppe_source]
@@ -226,7 +227,8 @@ class Simulation:
         #    (one pair geometry per step; the viscous displacement dt^2 nu lap u is far below rounding of l0)
         u_star = self.vel + dt * body
         pos_star = self.pos + dt * u_star
-        nb = be.neighbours(pos_star)
+        self.nbrs = be.neighbour_list(pos_star) if self.nbrs is None else self.nbrs.update(pos_star)
+        nb = be.pairs(self.nbrs, pos_star)
         visc_wall = None
         if self.nu > 0:
             visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu)
@@ -348,14 +350,14 @@ class Simulation:
         be = self.backend
         return {"t": self.t, "steps": self.steps, "positions": be.to_host(self.pos), "velocities": be.to_host(self.vel),
                 "pressure": be.to_host(self.pressure), "pressure_dummy": be.to_host(self.pressure_dummy),
-                "neighbour_reference": be.to_host(be.reference_positions())}
+                "neighbour_reference": be.to_host(self.nbrs.reference if self.nbrs is not None else self.pos)}
 
     def load_state(self, s: dict) -> None:
         be = self.backend
         self.t, self.steps = float(s["t"]), int(s["steps"])
         self.pos, self.vel = be.asarray(s["positions"]), be.asarray(s["velocities"])
         self.pressure, self.pressure_dummy = be.asarray(s["pressure"]), be.asarray(s["pressure_dummy"])
-        be.restore_neighbours(be.asarray(s["neighbour_reference"]))
+        self.nbrs = be.neighbour_list(be.asarray(s["neighbour_reference"]))
         self.settled = True   # a saved state is past the settling phase
 
     def snapshot(self) -> dict:

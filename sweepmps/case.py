@@ -22,7 +22,7 @@ from .progress import Reporter
 
 
 class PeriodicStop:
-    """``stop`` callback of ``numerics.stop_when_periodic``.
+    """``stop`` callback of ``run.stop_when_periodic``.
 
     True once the per-period |F_y| maxima (:func:`analysis.peaks.period_maxima`) of the
     last ``periods`` complete periods (after ``warmup`` periods) have a relative spread
@@ -94,8 +94,9 @@ def run_case(case, folder: OutputFolder, backend_name: str, device, costs: dict,
             folder.write_snapshot(cid, int(round(sim_.t / cfg.output.snapshot_interval)), sim_.snapshot())
 
         n = cfg.numerics
-        stop = PeriodicStop(cfg.excitation.frequency, n.periodic_periods, n.periodic_tolerance) \
-            if n.stop_when_periodic else None
+        rc = cfg.run
+        stop = PeriodicStop(cfg.excitation.frequency, rc.periodic_periods, rc.periodic_tolerance) \
+            if rc.stop_when_periodic else None
         run = Run(sim, series)
         if on_sample is not None:
             run.add(lambda sim_, s: on_sample(s), EverySample())

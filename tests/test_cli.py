@@ -157,8 +157,8 @@ def test_periodic_stop_and_snapshots(run_cli, tmp_path):
     out = tmp_path / "per"
     r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--set", "excitation.frequency=[5.0]",
                 "--set", "excitation.amplitude=0.003", "--set", "numerics.t_end=3.0",
-                "--set", "numerics.stop_when_periodic=true", "--set", "numerics.periodic_periods=2",
-                "--set", "numerics.periodic_tolerance=0.5", "--set", "output.snapshot_interval=0.1")
+                "--set", "run.stop_when_periodic=true", "--set", "run.periodic_periods=2",
+                "--set", "run.periodic_tolerance=0.5", "--set", "output.snapshot_interval=0.1")
     assert r.returncode == 0, r.stderr
     ds = open_netcdf(out / "sweep.nc")
     t_stop = float(ds["simulated_time"].values[0])

@@ -74,10 +74,11 @@ def backends(s):
     return ref, gpu
 
 
-def compare_operators(ref, gpu, s, pos, rng):
+def compare_operators(ref, gpu, s, pos, rng, nbrs_g=None):
+    """Every operator of both backends at ``pos`` (CuPy from the neighbour list ``nbrs_g`` if given)."""
     nf, nw, nd, d = s.n_fluid, s.n_wall, s.n_dummy, s.dimension
     nb_r = ref.neighbours(pos)
-    nb_g = gpu.neighbours(cp.asarray(pos))
+    nb_g = gpu.neighbours(cp.asarray(pos)) if nbrs_g is None else gpu.pairs(nbrs_g, cp.asarray(pos))
     vel = rng.normal(0, 0.1, (nf, d))
     vel_g = cp.asarray(vel)
     assert rel_err(written(gpu.number_density(nb_g)), ref.number_density(nb_r)) <= RTOL
@@ -109,19 +110,21 @@ def test_operators_match_numpy(dim, kernel):
     s = random_scene(dim, rng, kernel)
     ref, gpu = backends(s)
     pos = s.positions[:s.n_fluid].copy()
-    compare_operators(ref, gpu, s, pos, rng)
+    nbrs = gpu.neighbour_list(cp.asarray(pos))
+    compare_operators(ref, gpu, s, pos, rng, nbrs)
     builds = gpu.n_builds
     # inside the skin: the candidate lists are kept
     pos2 = pos + rng.uniform(-0.1, 0.1, pos.shape) * L0
-    compare_operators(ref, gpu, s, pos2, rng)
-    assert gpu.n_builds == builds
+    nbrs2 = nbrs.update(cp.asarray(pos2))
+    assert nbrs2 is nbrs and gpu.n_builds == builds
+    compare_operators(ref, gpu, s, pos2, rng, nbrs2)
     # past half the skin: rebuilt
     pos3 = pos2 + rng.uniform(-0.35, 0.35, pos.shape) * L0
-    compare_operators(ref, gpu, s, pos3, rng)
-    assert gpu.n_builds == builds + 1
-    # restore at saved reference positions
-    gpu.restore_neighbours(gpu.reference_positions())
-    compare_operators(ref, gpu, s, pos3, rng)
+    nbrs3 = nbrs2.update(cp.asarray(pos3))
+    assert nbrs3 is not nbrs2 and gpu.n_builds == builds + 1
+    compare_operators(ref, gpu, s, pos3, rng, nbrs3)
+    # a list built again at saved reference positions (a resumed run)
+    compare_operators(ref, gpu, s, pos3, rng, gpu.neighbour_list(nbrs3.reference))
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -101,3 +101,10 @@ def test_readme_key_table_is_generated_from_the_config():
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     table = keys_markdown()
     assert table in readme, "README.md's key table differs from solver/config.py: paste `python -m solver.config`"
+
+
+def test_moved_key_names_its_new_place():
+    with pytest.raises(JobError, match=r"numerics.stop_when_periodic: moved to run.stop_when_periodic"):
+        job({"numerics": {"stop_when_periodic": True}})
+    j = job({"run": {"stop_when_periodic": True, "periodic_periods": 2}})
+    assert j.cases[0].config.run.stop_when_periodic and j.cases[0].config.run.periodic_periods == 2

@@ -112,6 +112,23 @@ class Neighbours:
     cache: dict = field(default_factory=dict)
 
 
+@dataclass(frozen=True, eq=False)
+class CandidateList:
+    """The neighbour list as a value (as NumpyBackend's): CSR candidate lists built at ``reference``;
+    :meth:`update` keeps them until some fluid particle has moved more than half the skin."""
+
+    reference: cp.ndarray
+    lists: Lists
+    backend: object
+
+    def update(self, pos) -> "CandidateList":
+        be = self.backend
+        pos = cp.ascontiguousarray(pos, dtype=be.dtype)
+        if self.reference.shape != pos.shape or be._max_displacement2(pos, self.reference) > (0.5 * be.s.skin) ** 2:
+            return be.neighbour_list(pos)
+        return self
+
+
 @dataclass
 class PPEMatrix:
     """CSR of the PPE matrix; ``indices``/``data`` may be longer than ``indptr[-1]`` (capacity)."""
@@ -400,8 +417,6 @@ class CupyBackend:
         self.grid = (origin, 1.0 / h, tuple(dims))
         self.n_cells = dims[0] * dims[1] * dims[2]
         self.b_order, self.b_start = self._sort_by_cell(self.bpos)
-        self._ref = None
-        self._lists = None
 
     def _sort_by_cell(self, pts):
         cell = cp.empty(pts.shape[0], cp.int32)
@@ -411,7 +426,8 @@ class CupyBackend:
         return order, start
 
     # -------------------------------------------------------------- neighbours
-    def _rebuild(self, pos):
+    def neighbour_list(self, pos) -> "CandidateList":
+        """Verlet candidates at fluid positions ``pos`` (CSR, both directions): a fresh build."""
         pos = cp.ascontiguousarray(pos, dtype=self.dtype)
         nf, nw = self.nf, self.nw
         f_order, f_start = self._sort_by_cell(pos)
@@ -431,29 +447,24 @@ class CupyBackend:
             idx[name] = cp.empty(max(int(tot), 1), cp.int32)
             self.k.candidates(q, src, order, start, excl, rc2, self.grid, counts[name], offs[name], idx[name])
         cap = int(totals[0]) + int(totals[1]) + int(totals[2]) + self.ww_nnz + nf + nw
-        self._lists = Lists(offs["ff"], idx["ff"], offs["fb"], idx["fb"], offs["wf"], idx["wf"], cap)
-        self._ref = pos.copy()
         self.n_builds += 1
+        return CandidateList(pos.copy(), Lists(offs["ff"], idx["ff"], offs["fb"], idx["fb"], offs["wf"], idx["wf"], cap),
+                             self)
 
-    def reference_positions(self):
-        """Positions at which the current candidate lists were built (saved in checkpoints)."""
-        return self._ref
-
-    def restore_neighbours(self, ref) -> None:
-        self._rebuild(cp.asarray(ref, dtype=self.dtype))
-
-    def _max_displacement2(self, pos) -> float:
-        out = cp.zeros(1, cp.uint64)
-        self.k.max_displacement2(pos, self._ref, out)
-        return float(cp.asnumpy(out.view(cp.float64))[0])
+    def pairs(self, nbrs: "CandidateList", pos) -> Neighbours:
+        """The pair geometry at ``pos`` from candidates valid for them (a private copy of ``pos``: the
+        simulation updates its positions in place after the collision model)."""
+        pos = cp.ascontiguousarray(pos, dtype=self.dtype)
+        return Neighbours(pos.copy(), nbrs.lists)
 
     def neighbours(self, pos) -> Neighbours:
-        pos = cp.ascontiguousarray(pos, dtype=self.dtype)
-        if (self._lists is None or self._ref.shape != pos.shape
-                or self._max_displacement2(pos) > (0.5 * self.s.skin) ** 2):
-            self._rebuild(pos)
-        # a private copy: the simulation updates pos_star in place after the collision model
-        return Neighbours(pos.copy(), self._lists)
+        """The pair geometry at ``pos`` from candidates built there (tests and one-off evaluations)."""
+        return self.pairs(self.neighbour_list(pos), pos)
+
+    def _max_displacement2(self, pos, ref) -> float:
+        out = cp.zeros(1, cp.uint64)
+        self.k.max_displacement2(pos, ref, out)
+        return float(cp.asnumpy(out.view(cp.float64))[0])
 
     # --------------------------------------------------------------- operators
     def _density(self, nb: Neighbours):
