@@ -18,14 +18,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from .errors import ConfigError  # noqa: F401  (re-exported: solver.config.ConfigError)
+
 from .scenes import SCENES, make_scene
-
-
-class ConfigError(ValueError):
-    """A job-file value is unknown, of the wrong type, or out of range.
-
-    The message always starts with the dotted key (``numerics.spacing: ...``).
-    """
 
 
 def _f(default, unit: str, doc: str, *, check=None, choices=None, sweepable=True):

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import InstabilityError
+
 EPS = 1e-9   # [s] tolerance of the time comparisons
 
 
@@ -93,8 +95,6 @@ class Run:
 
     def advance(self, t_end: float | None = None) -> Series:
         """Step to ``t_end`` (default numerics.t_end); returns the series (also ``self.series``)."""
-        from .simulation import InstabilityError
-
         sim, series = self.sim, self.series
         cfg = sim.cfg
         t_end = cfg.numerics.t_end if t_end is None else t_end

@@ -13,8 +13,7 @@ l0^D and the liquid's volume equals N_fluid l0^D.
 
 What depends on the tank's shape -- the signed distance, where the lattice is
 anchored, where the liquid starts, and wall layers off the lattice -- is asked
-of the scene (:mod:`solver.scenes`); :func:`make_scene` and :class:`Scene` are
-also importable from here.
+of the scene (:mod:`solver.scenes`).
 """
 
 from __future__ import annotations
@@ -25,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import CaseConfig
-from .scenes import Scene, make_scene
+from .scenes import Scene
 
-__all__ = ["FLUID", "WALL", "DUMMY", "ParticleSet", "Lattice", "build_particles", "make_scene", "Scene"]
+__all__ = ["FLUID", "WALL", "DUMMY", "ParticleSet", "Lattice", "build_particles"]
 
 FLUID, WALL, DUMMY = 0, 1, 2
 

@@ -24,15 +24,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Mapping
+from typing import ClassVar, Mapping
 
 import numpy as np
 
+from .errors import ConfigError
 from .registry import registry
-
-if TYPE_CHECKING:
-    from .config import CaseConfig
-    from .geometry import Lattice
 
 SCENES, _register = registry()
 
@@ -462,7 +459,6 @@ class DamBreak(Box):
     def check(self) -> None:
         t = self.tank
         if t.column_width >= t.length or t.column_height >= t.height:
-            from .config import ConfigError
             raise ConfigError("tank.column_width: the water column must fit inside the box")
 
     def liquid_volume(self) -> float:

@@ -28,20 +28,12 @@ from . import boundary, ppe, shifting, stabilisers, surface, wall_force
 from .protocol import Backend, StaticSetup
 from .config import CaseConfig
 from .driver import Series
+from .errors import InstabilityError
 from .geometry import build_particles
 from .scenes import Scene, make_scene
 from .operators import lattice_constants
 
 OPERATORS = ("number_density", "gradient", "laplacian")
-
-
-class InstabilityError(RuntimeError):
-    """The run became unstable; ``time``, ``cause`` and ``advice`` say when, why and what to change."""
-
-    def __init__(self, time: float, cause: str, advice: str):
-        super().__init__(f"unstable at t = {time:.4f} s: {cause}; {advice}")
-        self.time, self.cause, self.advice = time, cause, advice
-        self.series = None  # what was recorded up to the failure (set by solver.driver.Run)
 
 
 def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float):

@@ -21,7 +21,8 @@ def estimate_costs(job: Job) -> dict:
 
     Particle sets come from :func:`solver.geometry.build_particles` (cached per geometry).
     """
-    from solver.geometry import build_particles, make_scene
+    from solver.geometry import build_particles
+    from solver.scenes import make_scene
 
     cache, out = {}, {}
     for c in job.cases:

@@ -3,9 +3,8 @@
 Packages, lowest first: solver < sweepfiles < analysis < sweepmps, and the command
 lines (sweepmps.cli over analysis.cli) on top.  No module imports one of a higher
 package, only a command line imports a command line, no private name is imported
-across packages, and no module of sweepfiles, analysis or sweepmps imports another
-in a circle (lazy imports inside functions count; solver's own modules are left to
-the solver's restructuring).
+across packages, and no module imports another in a circle (lazy imports inside
+functions count; a package's ``__init__`` re-exporting its modules is not a cycle).
 """
 
 import ast
@@ -75,8 +74,9 @@ def test_no_private_name_across_packages():
 
 
 def test_no_import_cycle():
-    mods = {m for m in _modules() if not m.startswith("solver")}
-    graph = {m: sorted({t for t, _ in imps if t in mods and t != m}) for m, imps in _graph().items() if m in mods}
+    mods = set(_modules())
+    graph = {m: sorted({t for t, _ in imps if t in mods and t != m and t != m.split(".")[0]})
+             for m, imps in _graph().items() if m in mods}
     state, cycles = {}, []
 
     def visit(m, stack):
