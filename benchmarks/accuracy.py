@@ -22,8 +22,8 @@ Runs the solver directly (no sweep framework):
 Writes benchmarks/results/accuracy-<host>.json and docs/accuracy-<host>.png
 (log-log error against wall time).
 
-  PYTHONPATH=. python benchmarks/accuracy.py --quick     # < 3 min on 2 cores
-  PYTHONPATH=. python benchmarks/accuracy.py             # full: spacings down to 0.005 m, ~1-2 h on 2 cores
+  python -m benchmarks.accuracy --quick     # < 3 min on 2 cores
+  python -m benchmarks.accuracy             # full: spacings down to 0.005 m, ~1-2 h on 2 cores
 
 All runs use the solver's default hard wall (numerics.wall_clearance = 0; --wall-clearance
 overrides it).
@@ -44,11 +44,9 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+from solver import InstabilityError, Simulation, config_from_dict, make_backend, run
 
-from solver import InstabilityError, Simulation, config_from_dict, make_backend, run  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 from analysis.linear import natural_frequencies  # noqa: E402
 from analysis.peaks import lowpass, peak_force  # noqa: E402

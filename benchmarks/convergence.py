@@ -21,8 +21,8 @@ Runs the solver directly on the 2D half-full horizontal cylinder (D = 0.47 m) un
 P = 0 on the surface particles, lattice walls, plain wall rows, eq. 4 pair reading of the wall force;
 the particle mass from the exact volume in both).
 
-  PYTHONPATH=. python benchmarks/convergence.py --quick [--old]   # ~8 min each on 2 cores
-  PYTHONPATH=. python benchmarks/convergence.py [--old]           # l0 down to 0.005: ~1 h on 2 cores
+  python -m benchmarks.convergence --quick [--old]   # ~8 min each on 2 cores
+  python -m benchmarks.convergence [--old]           # l0 down to 0.005: ~1 h on 2 cores
 
 Writes benchmarks/results/convergence-<new|old>[-quick].json and prints a markdown table.
 """
@@ -243,6 +243,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))
     sys.exit(main())

@@ -9,7 +9,7 @@ with a wall-clock timer (about 1 us per call, ten calls a step), which gives
 the phases; "step rest" is what simulation.py does between them.
 
 Writes benchmarks/results/cpu.json.  Run:
-``OMP_NUM_THREADS=1 python benchmarks/cpu.py [--no-3d] [--steps N] [--windows K]``
+``OMP_NUM_THREADS=1 python -m benchmarks.cpu [--no-3d] [--steps N] [--windows K]``
 (single-threaded BLAS is what CI has).
 """
 
@@ -25,11 +25,9 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
-    sys.path.insert(0, str(ROOT))
+from solver import Simulation, config_from_dict, make_backend, run
 
-from solver import Simulation, config_from_dict, make_backend, run  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 PHASES = {"neighbours": ("neighbour_list", "pairs"), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
           "ppe_assembly": ("divergence", "ppe_matrix"), "cg": ("pcg",),

@@ -1,6 +1,6 @@
 """GPU (CuPy) against NumPy on the reference cases, measured in one process on one machine; prints, writes JSON.
 
-    python benchmarks/gpu.py [--cases 2d,3d] [--out DIR] [--cap SECONDS]
+    python -m benchmarks.gpu [--cases 2d,3d] [--out DIR] [--cap SECONDS]
 
 The reference tank: horizontal cylinder D 0.47 m, L 0.94 m, half full, l0 = 0.01 m, dt = 5e-4 s,
 sway A 0.015 m at 1.2 Hz (jobs/kobayashi.toml and jobs/kobayashi_2d.toml at one frequency).
@@ -36,7 +36,6 @@ import traceback
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
 
 PHASES = {"neighbour_list": "neighbour search", "pairs": "neighbour search", "number_density": "density+surface",
           "f_vector_norm": "density+surface", "fluid_wall_contact": "density+surface",

@@ -22,8 +22,8 @@ relative to the latter: a trend indicator for the long runs, meaningless for sho
 runs that are still growing to resonance); peak force (skipping min(3, periods - 2)
 periods); on failure the time and cause of solver.InstabilityError.
 
-  PYTHONPATH=. python benchmarks/stress.py --quick     # ~2 min on 2 cores
-  PYTHONPATH=. python benchmarks/stress.py             # full: ~2-4 h on 2 cores (100 periods = 83 s simulated
+  python -m benchmarks.stress --quick     # ~2 min on 2 cores
+  python -m benchmarks.stress             # full: ~2-4 h on 2 cores (100 periods = 83 s simulated
                                                        # per case, 1.5-5 s wall per simulated s)
 
 Writes benchmarks/results/stress-<host>.json and docs/stress-<host>.png (the JSON says which mode).
@@ -43,16 +43,12 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.linear import natural_frequencies
+from analysis.peaks import peak_force
+from benchmarks.accuracy import base_table, host_tag
+from solver import InstabilityError, Simulation, config_from_dict, make_backend, run
+
 ROOT = Path(__file__).resolve().parent.parent
-for p in (str(ROOT), str(ROOT / "benchmarks")):
-    if p not in sys.path:
-        sys.path.insert(0, p)
-
-from solver import InstabilityError, Simulation, config_from_dict, make_backend, run  # noqa: E402
-
-from accuracy import base_table, host_tag  # noqa: E402
-from analysis.linear import natural_frequencies  # noqa: E402
-from analysis.peaks import peak_force  # noqa: E402
 
 
 def moving_average(x, n):

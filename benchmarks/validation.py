@@ -10,7 +10,7 @@ this runs, on the NumPy backend:
   omega1^2 R/g = 1.3557 and omega^2 = g k tanh(k h).
 
 Prints a table and writes benchmarks/results/validation-<host>.json.
-Run: ``python benchmarks/validation.py [--spacing 0.01] [--jobs 2]`` (about
+Run: ``python -m benchmarks.validation [--spacing 0.01] [--jobs 2]`` (about
 5 minutes per combination at l0 = 0.01 on one core).
 """
 
@@ -31,8 +31,6 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:  # this checkout's solver, not an installed copy
-    sys.path.insert(0, str(ROOT))
 
 G = 9.81
 CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}

@@ -44,7 +44,7 @@ PY
   echo "tests rc=$rc"
 fi
 if [ "${SKIP_BENCH:-0}" != 1 ]; then
-  timeout "$BENCH_CAP" $PY benchmarks/gpu.py --out "$OUT" ${BENCH_ARGS:-} 2>&1 | tee "$OUT/bench.log"
+  timeout "$BENCH_CAP" $PY -m benchmarks.gpu --out "$OUT" ${BENCH_ARGS:-} 2>&1 | tee "$OUT/bench.log"
   echo "bench rc=${PIPESTATUS[0]}"
 fi
 exit $rc

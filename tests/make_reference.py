@@ -17,8 +17,6 @@ REFERENCE = ROOT / "tests" / "data" / "reference_2d_1.2hz.npz"
 
 
 def reference_series() -> dict:
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))
     from solver import Simulation, config_from_dict, make_backend, run
     cfg = config_from_dict({"tank": {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5},
                             "excitation": {"amplitude": 0.015, "frequency": 1.2},
