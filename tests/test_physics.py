@@ -165,7 +165,7 @@ def _martin_moyce():
     return np.array([(float(t), float(v)) for kind, t, v in rows[1:] if kind == "front"])
 
 
-# The defaults' front runs ahead of the data early on (max +16 % at T ~ 1.5, l0 = 0.005; docs/accuracy.md):
+# The defaults' front runs ahead of the data early on (max +14.5 % at T ~ 1.5, l0 = 0.005; docs/accuracy.md):
 # a known regression of the corrected gradient with shifting and the half-cell surface pressure, each
 # of which adds a few percent.  The bound below is held by the earlier models, unchanged.
 DAM_BREAK_MODELS = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero"}
