@@ -31,5 +31,6 @@ def nearest_wall(xp, wall_pressure, nearest_wall, offset, density, body_accelera
 
 @register_boundary("hydrostatic_dummy")
 def hydrostatic_dummy(xp, wall_pressure, nearest_wall, offset, density, body_acceleration):
-    """P_d = P_w + rho (g - a_tank) . (r_d - r_w)  [Pa], never below 0."""
-    return xp.maximum(wall_pressure[nearest_wall] + density * (offset @ body_acceleration), 0.0)
+    """P_d = P_w + rho b . (r_d - r_w)  [Pa], never below 0 (b: one body vector, or each dummy's)."""
+    from .motion import project
+    return xp.maximum(wall_pressure[nearest_wall] + density * project(xp, offset, body_acceleration), 0.0)

@@ -83,12 +83,32 @@ class FluidConfig:
 
 @dataclass(frozen=True)
 class ExcitationConfig:
-    """``[excitation]``: the sway y(t) = A sin(2 pi f t) of the tank (eq. 9)."""
+    """``[excitation]``: the tank's rigid motion (solver.motion): by default the sway y(t) = A sin(2 pi f t + phase)
+    of eq. 9; surge or heave instead, roll / pitch / yaw on top, or a motion file."""
 
-    amplitude: float = _f(0.015, "m", "Sway amplitude A (0: a tank at rest).", check=non_negative)
-    frequency: float = _f(1.2, "Hz", "Sway frequency f.", check=positive)
-    ramp_periods: float = _f(0.0, "periods", "Smooth (half-cosine) ramp-up of the amplitude over this many periods.",
-                             check=non_negative)
+    motion: str = _f("harmonic", "-", "Motion: 'harmonic' (the keys below) or 'file' (excitation.motion_file); "
+                     "see solver.motion.MOTIONS.")
+    amplitude: float = _f(0.015, "m", "Amplitude A of the translation (0: none).", check=non_negative)
+    frequency: float = _f(1.2, "Hz", "Frequency f of the translation (and of rotations whose own frequency is 0).",
+                          check=positive)
+    phase: float = _f(0.0, "rad", "Phase of the translation: A sin(2 pi f t + phase) (pi/2: from rest at its extreme).")
+    axis: str = _f("sway", "-", "Axis of the translation: sway (y), surge (x, 3D only) or heave (z).",
+                   choices=("sway", "surge", "heave"))
+    ramp_periods: float = _f(0.0, "periods", "Smooth (half-cosine) ramp-up of every harmonic amplitude over this many "
+                             "periods of its own frequency.", check=non_negative)
+    roll_amplitude: float = _f(0.0, "rad", "Roll (about x, the cylinder's axis) amplitude.")
+    roll_frequency: float = _f(0.0, "Hz", "Roll frequency (0: excitation.frequency).", check=non_negative)
+    roll_phase: float = _f(0.0, "rad", "Roll phase.")
+    pitch_amplitude: float = _f(0.0, "rad", "Pitch (about y) amplitude (3D only).")
+    pitch_frequency: float = _f(0.0, "Hz", "Pitch frequency (0: excitation.frequency).", check=non_negative)
+    pitch_phase: float = _f(0.0, "rad", "Pitch phase.")
+    yaw_amplitude: float = _f(0.0, "rad", "Yaw (about z) amplitude (3D only).")
+    yaw_frequency: float = _f(0.0, "Hz", "Yaw frequency (0: excitation.frequency).", check=non_negative)
+    yaw_phase: float = _f(0.0, "rad", "Yaw phase.")
+    rotation_centre: tuple = _f((), "m", "Centre of rotation in the tank frame, [y, z] (2D) or [x, y, z] (3D); empty: "
+                                "the tank's centre (the cylinder's axis).", sweepable=False)
+    motion_file: str = _f("", "-", "motion = 'file': columns t, x, y, z[, roll, pitch, yaw] (s, m, rad), comma or "
+                          "whitespace separated, relative to the current folder.")
     initial_tilt: float = _f(0.0, "rad",
                              "Free-decay start: the free surface is initially tilted by this angle about x "
                              "(0: flat). Used for natural-frequency tests.", check=lambda v: abs(v) < 0.5 or "must be below 0.5 rad")
@@ -314,7 +334,21 @@ def _check_cross(cfg: CaseConfig) -> None:
     checks of its [tank] fields (``Scene.check``)."""
     from . import boundary, gradients, kernels, ppe, shifting, stabilisers, surface, wall_force
 
-    n = cfg.numerics
+    from . import motion
+
+    n, e = cfg.numerics, cfg.excitation
+    if e.motion not in motion.MOTIONS:
+        raise ConfigError(f"excitation.motion: unknown model {e.motion!r} (known: {', '.join(sorted(motion.MOTIONS))})")
+    if n.dimension == 2:
+        if e.motion == "harmonic" and e.axis == "surge" and e.amplitude > 0:
+            raise ConfigError("excitation.axis: surge (x) is out of the 2D y-z plane; use numerics.dimension = 3")
+        for key in ("pitch_amplitude", "yaw_amplitude"):
+            if getattr(e, key) != 0.0:
+                raise ConfigError(f"excitation.{key}: only roll acts in the 2D y-z plane; use numerics.dimension = 3")
+    if e.rotation_centre and len(e.rotation_centre) != n.dimension:
+        raise ConfigError(f"excitation.rotation_centre: expected {n.dimension} coordinates, got {list(e.rotation_centre)}")
+    if e.motion == "file":
+        motion.read_motion_file(e.motion_file)
     for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.gradient_model", gradients.GRADIENT_MODELS),
                           ("numerics.ppe_source", ppe.PPE_SOURCES),
                           ("numerics.surface_detector", surface.SURFACE_DETECTORS),

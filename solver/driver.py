@@ -30,6 +30,7 @@ import numpy as np
 from .errors import InstabilityError
 
 EPS = 1e-9   # [s] tolerance of the time comparisons
+AVERAGED = ("force", "force_momentum", "force_inertial", "moment")   # step results averaged over each interval
 
 
 @dataclass
@@ -105,19 +106,20 @@ class Run:
         if len(series) == 0 and not sim.settled and cfg.numerics.settle_time > 0:
             sim.settle()
         if len(series) == 0:
-            sim.record(series, np.zeros(3), np.zeros(3), 0, 0.0, cfg.numerics.dt)
+            zero = {k: np.zeros(3) for k in AVERAGED}
+            zero["moment"] = np.zeros(3)
+            sim.record(series, zero, 0, 0.0, cfg.numerics.dt)
             for _, fn in timed:
                 fn(sim, series)
         # sample k (k = 0 is the initial state) is taken at the first step reaching t = k interval
         next_sample = len(series) * interval
         next_time = [(math.floor(sim.t / s.interval + EPS) + 1) * s.interval for s, _ in timed]
-        acc_f = acc_m = None
+        acc = None
         acc_n, acc_it, max_res = 0, 0, 0.0
         try:
             while sim.t < t_end - EPS:
                 r = sim.step()
-                acc_f = r["force"] if acc_f is None else acc_f + r["force"]
-                acc_m = r["force_momentum"] if acc_m is None else acc_m + r["force_momentum"]
+                acc = {k: r[k] for k in AVERAGED} if acc is None else {k: acc[k] + r[k] for k in AVERAGED}
                 acc_n += 1
                 acc_it += r["cg_iterations"]
                 max_res = max(max_res, r["cg_residual"])
@@ -125,9 +127,9 @@ class Run:
                     sim.check(r["dt"])
                 if sim.t >= next_sample - EPS:
                     sim.check(r["dt"])
-                    sim.record(series, sim.backend.to_host(acc_f / acc_n), sim.backend.to_host(acc_m / acc_n),
+                    sim.record(series, {k: sim.backend.to_host(v / acc_n) for k, v in acc.items()},
                                acc_it / acc_n, max_res, r["dt"])
-                    acc_f = acc_m = None
+                    acc = None
                     acc_n, acc_it, max_res = 0, 0, 0.0
                     next_sample += interval
                     for _, fn in every:

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from . import boundary, ppe, shifting, stabilisers, surface, wall_force
+from . import boundary, motion, ppe, shifting, stabilisers, surface, wall_force
 from .protocol import Backend, StaticSetup
 from .config import CaseConfig
 from .driver import Series
@@ -36,18 +36,9 @@ from .operators import lattice_constants
 OPERATORS = ("number_density", "gradient", "laplacian")
 
 
-def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float):
-    """Sway y(t) = s(t) A sin(2 pi f t) (eq. 9) with a half-cosine ramp s; returns (y, y', y'') [m, m/s, m/s^2]."""
-    w = 2.0 * math.pi * frequency
-    sn, cs = math.sin(w * t), math.cos(w * t)
-    tr = ramp_periods / frequency
-    if tr > 0 and t < tr:
-        k = math.pi / tr
-        s, s1, s2 = 0.5 * (1 - math.cos(k * t)), 0.5 * k * math.sin(k * t), 0.5 * k * k * math.cos(k * t)
-    else:
-        s, s1, s2 = 1.0, 0.0, 0.0
-    a = amplitude
-    return s * a * sn, s1 * a * sn + s * a * w * cs, s2 * a * sn + 2 * s1 * a * w * cs - s * a * w * w * sn
+def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float, phase: float = 0.0):
+    """Sway y(t) = s(t) A sin(2 pi f t + phase) (eq. 9) with a half-cosine ramp s; (y, y', y'') [m, m/s, m/s^2]."""
+    return motion._harmonic(t, amplitude, frequency, phase, ramp_periods)
 
 
 class Simulation:
@@ -106,6 +97,12 @@ class Simulation:
         self.source = ppe.PPE_SOURCES[n.ppe_source]
         self.boundary_model = boundary.BOUNDARY_MODELS[n.boundary_model]
         self.stabiliser = stabilisers.STABILISERS[n.stabiliser]
+        self.motion = motion.make_motion(cfg.excitation)
+        centre = cfg.excitation.rotation_centre
+        self.rot_centre_h = np.asarray(centre, float) if len(centre) else np.asarray(self.scene.centre, float)
+        self.rot_centre = backend.asarray(self.rot_centre_h)
+        self.wall_arm = backend.asarray(walls - self.rot_centre_h)           # tank-frame arms of the static particles
+        self.dummy_arm = backend.asarray(dummies - self.rot_centre_h)
         self.shifter = shifting.SHIFTERS[n.shifting]
         self.surface_pressure = surface.SURFACE_PRESSURES[n.surface_pressure]
         # <grad 1> and the F-vector, for shifting and the surface's normal
@@ -187,18 +184,29 @@ class Simulation:
             self.settling = False
         self.t, self.steps, self.settled = 0.0, 0, True
 
-    def body_acceleration(self, t: float) -> np.ndarray:
-        """g - a_tank(t) [m/s^2] in the tank's frame, shape (D,)."""
+    def kinematics(self, t: float) -> motion.Kinematics:
+        """The tank's motion at time t (at rest while settling)."""
         if self.settling:
-            b = np.zeros(self.dim)
-            b[self.dim - 1] = -self.g
-            return b
-        e = self.cfg.excitation
-        _, _, acc = tank_motion(t, e.amplitude, e.frequency, e.ramp_periods)
-        b = np.zeros(self.dim)
-        b[self.dim - 1] = -self.g
-        b[self.dim - 2] = -acc
-        return b
+            z = np.zeros(3)
+            return motion.Kinematics(z, z, z, z, np.eye(3), z, z)
+        return self.motion.at(t)
+
+    def body_acceleration(self, t: float) -> np.ndarray:
+        """The body force per unit mass that every particle shares, R^T (g - d''), in the tank frame, (D,) [m/s^2]
+        (the whole body force unless the tank rotates: solver.motion)."""
+        return motion.uniform_body(self.kinematics(t), self.g)[3 - self.dim:]
+
+    def _body_fields(self, kin, pos, vel):
+        """(fluid (Nf, D), wall (Nw, D), dummy (Nd, D)) body forces of a rotating tank; one (D,) vector for all
+        three when it does not rotate."""
+        xp, d = self.xp, self.dim
+        uniform = motion.uniform_body(kin, self.g)
+        if not kin.rotates:
+            b = self.backend.asarray(uniform[3 - d:])
+            return b, b, b
+        return (motion.body_field(xp, kin, uniform, pos - self.rot_centre, vel, d),
+                motion.body_field(xp, kin, uniform, self.wall_arm, None, d),
+                motion.body_field(xp, kin, uniform, self.dummy_arm, None, d))
 
     def time_step(self) -> float:
         n = self.cfg.numerics
@@ -213,8 +221,8 @@ class Simulation:
         xp, be, n = self.xp, self.backend, self.cfg.numerics
         nf, l0 = self.nf, self.l0
         dt = self.time_step()
-        body_h = self.body_acceleration(self.t)
-        body = be.asarray(body_h)
+        kin = self.kinematics(self.t)
+        body, body_w, body_d = self._body_fields(kin, self.pos, self.vel)
         # 1. explicit part: gravity and the tank's inertia, then viscosity of u^n evaluated at r*
         #    (one pair geometry per step; the viscous displacement dt^2 nu lap u is far below rounding of l0)
         u_star = self.vel + dt * body
@@ -244,7 +252,7 @@ class Simulation:
         if n.wall_rows == "hydrostatic":
             # wall rows: sum_j W_ij (P_w - P_j) = rho b . sum_j W_ij (r_w - r_j), the normal momentum balance
             # at a wall at rest, instead of a zero normal gradient
-            b[nf:] += (self.rho * be.laplacian_coefficient()) * (be.wall_moment(nb) @ body) * keep[nf:]
+            b[nf:] += (self.rho * be.laplacian_coefficient()) * motion.project(xp, be.wall_moment(nb), body_w) * keep[nf:]
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
         if p_surface is not None:
@@ -253,7 +261,7 @@ class Simulation:
             b[:nf] += p_surface     # identity rows: P = the surface value
         a, diag = be.ppe_matrix(nb, keep)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
-        p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body)
+        p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body_d)
         # 5. correction
         if n.clamp_negative_pressure:
             pc, pdc = xp.maximum(p, 0.0), xp.maximum(p_dummy, 0.0)
@@ -267,10 +275,11 @@ class Simulation:
             pos_new += shift
         # 6. hard wall
         pos_new, u_new, penetration = self._hard_wall(pos_new, u_new)
-        force = self.wall_force(xp, p[nf:], wall_sum, self.rho, body)
+        force, moment = self.wall_force(xp, p[nf:], wall_sum, self.rho, body_w, self.rot_centre)
         if visc_wall is not None:
             force = force + self.mass * visc_wall
-        force_momentum = self.liquid_mass * body - self.mass * xp.sum(u_new - self.vel, axis=0) / dt
+        weight = self.liquid_mass * body if body.ndim == 1 else self.mass * xp.sum(body, axis=0)
+        force_momentum = weight - self.mass * xp.sum(u_new - self.vel, axis=0) / dt
         self.pos, self.vel, self.pressure, self.pressure_dummy = pos_new, u_new, p, p_dummy
         self.t += dt
         self.steps += 1
@@ -278,8 +287,12 @@ class Simulation:
         if not math.isfinite(res) or (iters >= n.cg_maxiter and res > 1e3 * n.cg_tol):
             raise InstabilityError(self.t, f"the PPE did not converge (residual {res:.3g} after {iters} iterations)",
                                    "reduce numerics.dt or check the configuration")
-        return {"force": force, "force_momentum": force_momentum, "cg_iterations": iters, "cg_residual": res,
-                "dt": dt}
+        if kin.rotates:
+            force_inertial = be.asarray(kin.rotation[3 - self.dim:, 3 - self.dim:]) @ force
+        else:
+            force_inertial = force
+        return {"force": force, "force_momentum": force_momentum, "force_inertial": force_inertial, "moment": moment,
+                "cg_iterations": iters, "cg_residual": res, "dt": dt}
 
     def _hard_wall(self, pos, vel):
         """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity.
@@ -361,16 +374,19 @@ class Simulation:
                 "wall_pressure": be.to_host(self.pressure[self.nf:])}
 
     # ------------------------------------------------------------------ samples
-    def record(self, series: Series, force, force_m, iters, res, dt):
-        """Append one sample to ``series``: the interval means of the force (host, (D,)), the CG
-        statistics and dt given by the driver (solver.driver.Run), and the current diagnostics."""
+    def record(self, series: Series, means: dict, iters, res, dt):
+        """Append one sample to ``series``: the interval means of the step's forces and moment (host arrays,
+        ``means``), the CG statistics and dt given by the driver (solver.driver.Run), the current
+        diagnostics and the tank's motion."""
         d = self.diagnostics()
         pad = lambda v: np.concatenate([np.zeros(3 - self.dim), np.asarray(v, float)])  # noqa: E731
-        f = pad(force) if len(force) == self.dim else np.asarray(force)
-        fm = pad(force_m) if len(force_m) == self.dim else np.asarray(force_m)
+        vec = {k: (pad(v) if len(v) == self.dim else np.asarray(v, float)) for k, v in means.items()}
+        kin = self.kinematics(self.t)
         e = self.cfg.excitation
-        y, _, _ = tank_motion(self.t, e.amplitude, e.frequency, e.ramp_periods)
-        series.append(time=self.t, force=f, force_momentum=fm, probe_pressure=d["probe_pressure"],
+        axis = motion.AXES[e.axis] if e.motion == "harmonic" else 1
+        series.append(time=self.t, force=vec["force"], force_momentum=vec["force_momentum"],
+                      force_inertial=vec["force_inertial"], moment=vec["moment"],
+                      probe_pressure=d["probe_pressure"],
                       elevation=d["elevation"], kinetic_energy=d["kinetic_energy"], volume=d["volume"],
                       n_surface=d["n_surface"], cg_iterations=float(iters), cg_residual=float(res), dt=float(dt),
-                      tank_displacement=y)
+                      tank_displacement=float(kin.displacement[axis]), tank_angles=np.asarray(kin.angles, float))

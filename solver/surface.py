@@ -59,6 +59,7 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
     b = g - a_tank: P_i = rho max(-b . n_i, 0) l0/2.  With P = 0 at the particle itself the whole
     liquid's pressure stands rho |b| l0/2 low (docs/accuracy.md).
     """
+    from .motion import project
     size = xp.sqrt(xp.sum(f_vec * f_vec, axis=1))
     normal = f_vec / xp.maximum(size, 1e-300)[:, None]
-    return density * xp.maximum(-(normal @ body), 0.0) * (0.5 * l0)
+    return density * xp.maximum(-project(xp, normal, body), 0.0) * (0.5 * l0)

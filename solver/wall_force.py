@@ -9,7 +9,8 @@
   momentum balance at a wall at rest, P_s = P_w + rho (g - a_tank) . (r_s - r_w); dry wall
   particles (out of the PPE or at P = 0) give nothing.  Set up once: per wall particle the
   sum of its elements' area vectors S_w and their mean offset d_w, so that each step costs
-  F = sum_w S_w max(P_w + rho b . d_w, 0) over the wetted wall particles.
+  F = sum_w S_w max(P_w + rho b . d_w, 0) over the wetted wall particles; the moment about the
+  centre of rotation takes each patch's force at its centroid.
 
 The viscous wall stress is added to either by the simulation.
 """
@@ -29,8 +30,9 @@ class PairReaction:
     def __init__(self, scene, wall_positions, l0, dimension, backend):
         self.volume = l0 ** dimension * scene.force_scale
 
-    def __call__(self, xp, wall_pressure, pair_sum, density, body):
-        return self.volume * pair_sum
+    def __call__(self, xp, wall_pressure, pair_sum, density, body, centre):
+        """(force (D,), moment (3,) about ``centre``: not defined by the pair terms, NaN)."""
+        return self.volume * pair_sum, xp.full(3, xp.nan)
 
 
 @register_wall_force("surface_integral")
@@ -51,8 +53,20 @@ class SurfaceIntegral:
         self.index = backend.asarray(used, dtype=np.int64)
         self.area_vectors = backend.asarray(s[used])
         self.offsets = backend.asarray(off[used])
+        self.centroids = backend.asarray(wall_positions[used] + off[used])   # where each patch's force acts
+        self.dim = d
 
-    def __call__(self, xp, wall_pressure, pair_sum, density, body):
+    def __call__(self, xp, wall_pressure, pair_sum, density, body, centre):
+        """(force (D,) [N], moment (3,) about ``centre`` [N m], tank frame; 2D: the moment about x)."""
+        from .motion import project
         p_w = wall_pressure[self.index]
-        p_s = xp.where(p_w > 0, xp.maximum(p_w + density * (self.offsets @ body), 0.0), 0.0)
-        return p_s @ self.area_vectors
+        b = body if body.ndim == 1 else body[self.index]
+        p_s = xp.where(p_w > 0, xp.maximum(p_w + density * project(xp, self.offsets, b), 0.0), 0.0)
+        df = p_s[:, None] * self.area_vectors
+        arm = self.centroids - centre
+        if self.dim == 2:
+            mx = xp.sum(arm[:, 0] * df[:, 1] - arm[:, 1] * df[:, 0])
+            moment = xp.stack([mx, xp.zeros_like(mx), xp.zeros_like(mx)])
+        else:
+            moment = xp.sum(xp.cross(arm, df), axis=0)
+        return p_s @ self.area_vectors, moment

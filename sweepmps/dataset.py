@@ -29,6 +29,9 @@ SERIES_VARS = {
                                    "mean over each output interval of the per-step force"),
     "force_momentum": (("component",), "N", "force on the tank from the liquid's momentum balance, "
                                             "mean over each output interval"),
+    "force_inertial": (("component",), "N", "force of the liquid on the tank (as force) in the inertial frame"),
+    "moment": (("component",), "N m", "moment of the wall pressure force about the centre of rotation, tank frame "
+                                      "(2D: about x; NaN for output.wall_force = pair_reaction)"),
     "probe_pressure": (("probe",), "Pa", "wall pressure at the probes"),
     "elevation": (("gauge",), "m", "free-surface elevation above the rest level at the gauges"),
     "kinetic_energy": ((), "J", "kinetic energy of the liquid"),
@@ -37,7 +40,8 @@ SERIES_VARS = {
     "cg_iterations": ((), "1", "mean PPE conjugate-gradient iterations per step over the output interval"),
     "cg_residual": ((), "1", "largest relative PPE residual over the output interval"),
     "dt": ((), "s", "time step at the sample"),
-    "tank_displacement": ((), "m", "tank sway displacement y(t)"),
+    "tank_displacement": ((), "m", "tank displacement along excitation.axis (y for a motion file)"),
+    "tank_angles": (("component",), "rad", "tank roll, pitch, yaw (about x, y, z)"),
     "sample_time": ((), "s", "simulated time of the sample (first step reaching the nominal time)"),
 }
 SCALAR_VARS = {

@@ -1,0 +1,118 @@
+"""Tank motion: kinematics, motion files, the body force in the tank frame, and a validation against statics."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver import ConfigError, Simulation, config_from_dict, make_backend, run
+from solver import motion
+
+G = 9.81
+
+
+def test_body_rates_match_the_rotation_matrix():
+    """omega of solver.motion.body_rates is R^T R' (as a vector) for z-y-x Euler angles; alpha is omega'."""
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        ang, rate, acc = rng.normal(0, 0.4, 3), rng.normal(0, 1.0, 3), rng.normal(0, 2.0, 3)
+        h = 1e-6
+
+        def angles(dt):
+            return ang + rate * dt + 0.5 * acc * dt * dt
+
+        r0 = motion.rotation_matrix(*angles(0.0))
+        dr = (motion.rotation_matrix(*angles(h)) - motion.rotation_matrix(*angles(-h))) / (2 * h)
+        w = r0.T @ dr
+        omega, alpha = motion.body_rates(ang, rate, acc)
+        np.testing.assert_allclose([w[2, 1], w[0, 2], w[1, 0]], omega, atol=1e-6)
+        om_p, _ = motion.body_rates(angles(h), rate + acc * h, acc)
+        om_m, _ = motion.body_rates(angles(-h), rate - acc * h, acc)
+        np.testing.assert_allclose((om_p - om_m) / (2 * h), alpha, atol=1e-5)
+
+
+def test_2d_body_field_is_the_y_z_part_of_the_3d_one():
+    kin = motion.HarmonicMotion(config_from_dict({"excitation": {"roll_amplitude": 0.1, "amplitude": 0.01}}).excitation
+                                ).at(0.37)
+    u = motion.uniform_body(kin, G)
+    rng = np.random.default_rng(3)
+    r3, v3 = rng.normal(size=(20, 3)), rng.normal(size=(20, 3))
+    r3[:, 0] = v3[:, 0] = 0.0
+    b3 = motion.body_field(np, kin, u, r3, v3, 3)
+    b2 = motion.body_field(np, kin, u, r3[:, 1:], v3[:, 1:], 2)
+    np.testing.assert_allclose(b2, b3[:, 1:], atol=1e-12)
+    assert np.all(np.abs(b3[:, 0]) < 1e-12)
+
+
+def test_phase_starts_the_sway_at_its_extreme_from_rest():
+    e = config_from_dict({"excitation": {"amplitude": 0.02, "frequency": 1.0, "phase": math.pi / 2}}).excitation
+    k = motion.make_motion(e).at(0.0)
+    assert k.displacement[1] == pytest.approx(0.02) and abs(k.velocity[1]) < 1e-15
+    assert k.acceleration[1] == pytest.approx(-0.02 * (2 * math.pi) ** 2)
+
+
+def _write(path, rows):
+    path.write_text("\n".join(",".join(str(v) for v in r) for r in rows) + "\n")
+    return str(path)
+
+
+def test_motion_file_errors_name_the_problem(tmp_path):
+    base = {"numerics": {"dimension": 2}}
+    cases = [([[0, 0, 0, 0], [1, 0, 0, 0], [0.5, 0, 0, 0], [2, 0, 0, 0]], "time must increase"),
+             ([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], "expected 4 columns"),
+             ([[0, 0, 0, 0], [1, 0, "nan", 0], [2, 0, 0, 0], [3, 0, 0, 0]], "non-finite"),
+             ([[0, 0, 0, 0], [1, 0, 0, 0]], "at least 4 rows")]
+    for k, (rows, msg) in enumerate(cases):
+        f = _write(tmp_path / f"m{k}.csv", rows)
+        with pytest.raises(ConfigError, match=msg):
+            config_from_dict({**base, "excitation": {"motion": "file", "motion_file": f}})
+    with pytest.raises(ConfigError, match="excitation.motion_file: cannot read"):
+        config_from_dict({**base, "excitation": {"motion": "file", "motion_file": str(tmp_path / "none.csv")}})
+    with pytest.raises(ConfigError, match="surge"):
+        config_from_dict({**base, "excitation": {"axis": "surge"}})
+    with pytest.raises(ConfigError, match="pitch_amplitude"):
+        config_from_dict({**base, "excitation": {"pitch_amplitude": 0.1}})
+
+
+def test_motion_file_spline_is_smooth_and_exact_for_a_cubic(tmp_path):
+    t = np.linspace(0, 2, 21)
+    f = _write(tmp_path / "m.csv", [[ti, 0, 0.1 * ti ** 3, 0, 0.05 * ti ** 2, 0, 0] for ti in t])
+    e = config_from_dict({"numerics": {"dimension": 3},
+                          "excitation": {"motion": "file", "motion_file": f}}).excitation
+    k = motion.make_motion(e).at(1.234)
+    assert k.displacement[1] == pytest.approx(0.1 * 1.234 ** 3)
+    assert k.velocity[1] == pytest.approx(0.3 * 1.234 ** 2)
+    assert k.acceleration[1] == pytest.approx(0.6 * 1.234)
+    assert k.angles[0] == pytest.approx(0.05 * 1.234 ** 2) and k.omega[0] == pytest.approx(0.1 * 1.234)
+
+
+def test_uniformly_accelerated_tank_tilts_its_surface_and_loads_the_tank_with_m_a(tmp_path):
+    """A box accelerated along y at a (smoothly switched on): the free surface settles at tan(theta) = a/g
+    (from the liquid's centre of mass, y_c = -tan(theta) L^2 / (12 h) for a planar surface), and the
+    force of the liquid on the tank in the inertial frame is -M a (and its weight)."""
+    a0, tr, t_end, length, depth = 1.0, 1.0, 6.0, 0.4, 0.15
+    k = math.pi / tr
+
+    def y(t):
+        """y'' = a0 (1 - cos(pi t / tr)) / 2 up to tr, a0 after."""
+        if t < tr:
+            return a0 / 2 * (t * t / 2 + (math.cos(k * t) - 1) / (k * k))
+        return a0 / 2 * (tr * tr / 2 - 2 / (k * k)) + a0 / 2 * tr * (t - tr) + a0 / 2 * (t - tr) ** 2
+
+    f = _write(tmp_path / "accel.csv", [[round(t, 4), 0.0, y(t), 0.0] for t in np.arange(0, t_end + 0.5, 0.01)])
+    cfg = config_from_dict({"tank": {"shape": "box", "length": length, "height": 0.3, "fill": 0.5},
+                            "excitation": {"motion": "file", "motion_file": f},
+                            "numerics": {"dimension": 2, "spacing": 0.0125, "dt": 6.25e-4, "t_end": t_end},
+                            "output": {"interval": 0.01}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    centre = []
+    a = run(sim, on_sample=lambda s, _: centre.append(float(s.pos[:, 0].mean()))).arrays()
+    late = a["time"][1:] > tr + 1.0
+    tan_theta = -np.mean(np.array(centre)[late]) / (length ** 2 / (12 * depth))
+    assert tan_theta == pytest.approx(a0 / G, rel=0.03), f"tan theta {tan_theta:.4f} against a/g = {a0 / G:.4f}"
+    force = a["force_inertial"][1:][late].mean(axis=0)
+    m = sim.liquid_mass
+    assert force[1] == pytest.approx(-m * a0, rel=0.01)
+    assert force[2] == pytest.approx(-m * G, rel=0.005)
