@@ -6,6 +6,7 @@
     DIR/cases/<case_id>.nc         one file per finished (or failed) case
     DIR/checkpoints/<case_id>.h5   latest checkpoint of a running case (removed when it ends)
     DIR/snapshots/<case_id>.h5     particle snapshots (output.snapshot_interval > 0)
+    DIR/snapshots/<case_id>.xdmf   their XDMF index (a time series for ParaView), beside the .h5 it points into
     DIR/sweep.nc                   everything gathered (``sweepmps gather DIR``, or at the end of a run)
     DIR/analysis/                  figures and report.md (``sweepmps analyze DIR``)
 
@@ -27,6 +28,7 @@ SWEEP_FILE = "sweep.nc"
 ANALYSIS_DIR = "analysis"
 CASE_SUFFIX = ".nc"       # cases/<case_id>.nc (netCDF)
 HDF5_SUFFIX = ".h5"       # checkpoints/<case_id>.h5, snapshots/<case_id>.h5
+XDMF_SUFFIX = ".xdmf"     # snapshots/<case_id>.xdmf (XML; its DataItems name the .h5 beside it)
 
 
 class ResultFolder:
@@ -71,6 +73,11 @@ class ResultFolder:
 
     def snapshot_file(self, case_id: str) -> Path:
         return self.snapshots_dir / f"{case_id}{HDF5_SUFFIX}"
+
+    def snapshot_xdmf_file(self, case_id: str) -> Path:
+        """The XDMF file of a case's snapshots: in the same folder as :meth:`snapshot_file` (it names
+        that file relative to itself, so the pair can be moved together)."""
+        return self.snapshots_dir / f"{case_id}{XDMF_SUFFIX}"
 
     # ------------------------------------------------------------------------------ questions
     def has_job(self) -> bool:
