@@ -353,12 +353,20 @@ class Simulation:
         self.settled = True   # a saved state is past the settling phase
 
     def snapshot(self) -> dict:
-        """Host arrays of one particle snapshot: fluid and wall positions, velocities, pressure and type."""
+        """Host arrays of one particle snapshot: fluid and wall positions, velocities, pressure and type.
+
+        Also the last step's number density n* of the fluid and wall rows (``number_density``, (nf + nw,))
+        and the fluid particles' free-surface flags (``surface_fluid``, (nf,) bool): None before the first
+        step (the initial state of a run without settling).
+        """
         be = self.backend
+        n_star, surf = self.last.get("n_star"), self.last.get("surface_fluid")
         return {"time": self.t, "position": be.to_host(self.pos), "velocity": be.to_host(self.vel),
                 "pressure": be.to_host(self.pressure[:self.nf]),
                 "wall_position": self.particles.positions[self.nf:self.nf + self.nw],
-                "wall_pressure": be.to_host(self.pressure[self.nf:])}
+                "wall_pressure": be.to_host(self.pressure[self.nf:]),
+                "number_density": None if n_star is None else be.to_host(n_star),
+                "surface_fluid": None if surf is None else be.to_host(surf)}
 
     # ------------------------------------------------------------------ samples
     def record(self, series: Series, force, force_m, iters, res, dt):
