@@ -13,7 +13,8 @@ side and the files only the sweep reads:
   killed run resumes; schema below (:meth:`OutputFolder.write_checkpoint` and
   the two readers).
 * ``snapshots/<case_id>.h5`` -- particle snapshots (:mod:`sweepfiles.snapshots`,
-  the schema :mod:`analysis.figures` reads with the same reader).
+  the schema :mod:`analysis.figures` reads with the same reader), and beside it
+  ``snapshots/<case_id>.xdmf``, their XDMF index for ParaView, rewritten after each snapshot.
 * ``sweep.nc`` -- :meth:`OutputFolder.gather`: every case on the sweep grid.
 
 Checkpoint schema (HDF5)::
@@ -185,15 +186,17 @@ class OutputFolder(ResultFolder):
 
     # ------------------------------------------------------------------------------ snapshots
     def write_snapshot(self, case_id: str, index: int, snapshot: dict) -> None:
-        """Add snapshot ``index`` (Simulation.snapshot()) to the case's snapshot file."""
+        """Add snapshot ``index`` (Simulation.snapshot()) to the case's snapshot file, then rewrite
+        its XDMF file (atomically) so that it lists every snapshot written so far."""
         self.snapshots_dir.mkdir(exist_ok=True)
         snapshots.write_snapshot(self.snapshot_file(case_id), index, snapshot)
+        snapshots.write_xdmf(self.snapshot_file(case_id), self.snapshot_xdmf_file(case_id))
 
     def remove_snapshots(self, case_id: str) -> None:
-        """Delete the case's snapshot file, if any (a case that starts over writes a new one)."""
-        path = self.snapshot_file(case_id)
-        if path.exists():
-            path.unlink()
+        """Delete the case's snapshot file and its XDMF file, if any (a case that starts over writes new ones)."""
+        for path in (self.snapshot_xdmf_file(case_id), self.snapshot_file(case_id)):
+            if path.exists():
+                path.unlink()
 
     # --------------------------------------------------------------------------------- gather
     def gather(self, path=None):

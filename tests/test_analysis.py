@@ -118,7 +118,10 @@ def test_theory_json(tmp_path, capsys):
 
 
 # -------------------------------------------------------------------- report
-def _synthetic_sweep(directory, with_snapshots=True):
+def _synthetic_sweep(directory, with_snapshots=True, layout="wall_position"):
+    """A sweep.nc of two cases; the first with two snapshots in the file ``layout`` of the HDF5 schema:
+    'wall_position' (the oldest: fluid positions, walls apart), 'type' (fluid and wall rows with type codes,
+    as written before number_density, free_surface and the XDMF file) or 'current' (the writer of now)."""
     import xarray as xr
     from solver import config_from_dict
 
@@ -153,21 +156,88 @@ def _synthetic_sweep(directory, with_snapshots=True):
     if with_snapshots:
         import h5py
         (directory / "snapshots").mkdir()
-        with h5py.File(directory / "snapshots" / f"{ids[0]}.h5", "w") as h:
-            for k, ts in enumerate((7.0, 7.5)):
+        from sweepfiles.snapshots import write_snapshot, write_xdmf
+
+        path = directory / "snapshots" / f"{ids[0]}.h5"
+        for k, ts in enumerate((7.0, 7.5)):
+            fluid, wall = rng.uniform(-0.2, 0, (50, 2)), rng.uniform(-0.24, 0.24, (30, 2))
+            p_fluid, p_wall = rng.uniform(0, 2000, 50), rng.uniform(0, 2000, 30)
+            if layout == "current":
+                write_snapshot(path, k, {"time": ts, "position": fluid, "velocity": np.zeros((50, 2)),
+                                         "pressure": p_fluid, "wall_position": wall, "wall_pressure": p_wall,
+                                         "number_density": np.full(80, 5.0), "surface_fluid": p_fluid < 100})
+                write_xdmf(path, path.with_suffix(".xdmf"))
+                continue
+            with h5py.File(path, "a") as h:
                 g = h.create_group(f"{k:06d}")
                 g.attrs["time"] = ts
-                g.create_dataset("position", data=rng.uniform(-0.2, 0, (50, 2)))
-                g.create_dataset("velocity", data=np.zeros((50, 2)))
-                g.create_dataset("pressure", data=rng.uniform(0, 2000, 50))
-                g.create_dataset("wall_position", data=rng.uniform(-0.24, 0.24, (30, 2)))
+                if layout == "wall_position":
+                    g.create_dataset("position", data=fluid)
+                    g.create_dataset("velocity", data=np.zeros((50, 2)))
+                    g.create_dataset("pressure", data=p_fluid)
+                    g.create_dataset("wall_position", data=wall)
+                else:
+                    g.create_dataset("position", data=np.concatenate([fluid, wall]))
+                    g.create_dataset("velocity", data=np.zeros((80, 2)))
+                    g.create_dataset("pressure", data=np.concatenate([p_fluid, p_wall]))
+                    g.create_dataset("type", data=np.repeat(np.int8([0, 1]), [50, 30]))
+                    h.attrs["types"] = "0: fluid, 1: wall"
     return ids
 
 
-def test_report_from_synthetic_dataset(tmp_path, capsys):
+@pytest.mark.parametrize("layout", ["wall_position", "type", "current"])
+def test_snapshot_reader_takes_every_layout(tmp_path, layout):
+    from sweepfiles.snapshots import read_snapshots
+
+    ids = _synthetic_sweep(tmp_path, layout=layout)
+    snaps = read_snapshots(tmp_path / "snapshots" / f"{ids[0]}.h5")
+    assert [s.time for s in snaps] == [7.0, 7.5]
+    for s in snaps:
+        assert s.position.shape == (50, 2) and s.pressure.shape == (50,) and s.wall_position.shape == (30, 2)
+
+
+def test_snapshot_files_before_the_first_step_in_3d(tmp_path):
+    """3D points go to the XDMF file as they are; a snapshot with no step before it has n* NaN and
+    free_surface -1; groups of an older layout in the same file are left out of the XDMF file."""
+    import h5py
+    import meshio
+
+    from sweepfiles.snapshots import read_snapshots, write_snapshot, write_xdmf
+
+    rng = np.random.default_rng(4)
+    path, xdmf = tmp_path / "case.h5", tmp_path / "case.xdmf"
+    with h5py.File(path, "w") as h:                      # an older group: no type codes, walls apart
+        g = h.create_group("000009")
+        g.attrs["time"] = 0.9
+        g.create_dataset("position", data=rng.uniform(size=(6, 3)))
+        g.create_dataset("wall_position", data=rng.uniform(size=(4, 3)))
+    snap = {"time": 0.0, "position": rng.uniform(size=(6, 3)), "velocity": rng.uniform(size=(6, 3)),
+            "pressure": rng.uniform(size=6), "wall_position": rng.uniform(size=(4, 3)), "wall_pressure": np.ones(4),
+            "number_density": None, "surface_fluid": None}
+    write_snapshot(path, 0, snap)
+    write_snapshot(path, 1, dict(snap, time=0.1, number_density=np.arange(10.0), surface_fluid=np.arange(6) < 2))
+    assert write_xdmf(path, xdmf) == 2
+    with h5py.File(path) as h:
+        assert "position_xyz" not in h["000000"] and h["particle_id"][()].tolist() == list(range(10))
+        np.testing.assert_array_equal(h["000000/number_density"][()], np.nan)
+        assert h["000000/free_surface"][()].tolist() == [-1] * 6 + [0] * 4
+        assert h["000001/free_surface"][()].tolist() == [1, 1] + [0] * 8
+    with meshio.xdmf.TimeSeriesReader(xdmf) as reader:
+        assert reader.num_steps == 2
+        points, _ = reader.read_points_cells()
+        np.testing.assert_array_equal(points, np.concatenate([snap["position"], snap["wall_position"]]))
+        t, data, _ = reader.read_data(1)
+        assert t == 0.1 and data["velocity"].shape == (10, 3)
+        np.testing.assert_array_equal(data["number_density"], np.arange(10.0))
+    assert [s.time for s in read_snapshots(path)] == [0.0, 0.1, 0.9]
+
+
+@pytest.mark.parametrize("layout", ["wall_position", "type"])
+def test_report_from_synthetic_dataset(tmp_path, capsys, layout):
+    """The report, Fig. 4 included, from the snapshot files of older layouts (the current one: test_cli)."""
     from analysis.cli import add_analyze_arguments, analyze_main
 
-    ids = _synthetic_sweep(tmp_path)
+    ids = _synthetic_sweep(tmp_path, layout=layout)
     p = argparse.ArgumentParser()
     add_analyze_arguments(p)
     assert analyze_main(p.parse_args([str(tmp_path)])) == 0

@@ -1,11 +1,16 @@
 """The command line end to end, in one process: a tiny sweep, reproducibility and every kind of bad input."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
 
-from conftest import TINY
+from conftest import ROOT, TINY, cli_env
 from sweepmps.dataset import open_netcdf
 
 SERIES = ["force", "force_momentum", "probe_pressure", "elevation", "kinetic_energy", "volume", "cg_iterations",
@@ -167,8 +172,99 @@ def test_periodic_stop_and_snapshots(run_cli, tmp_path):
     with h5py.File(snap) as h:
         assert len(h) >= 10
         g = h["000001"]
-        assert set(g) == {"position", "velocity", "pressure", "type"}
+        assert set(g) == {"position", "velocity", "pressure", "type", "number_density", "free_surface",
+                          "position_xyz", "velocity_xyz"}
         assert g["position"].shape[0] == g["type"].shape[0] == g["pressure"].shape[0]
+    assert snap.with_suffix(".xdmf").is_file()
+
+
+def test_snapshots_open_as_an_xdmf_time_series(run_cli, tmp_path):
+    """snapshots/<case>.xdmf, read with meshio, is the time series of the HDF5 snapshots beside it."""
+    import h5py
+    import meshio
+
+    out = tmp_path / "xdmf"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--set", "excitation.frequency=[1.2]",
+                "--set", "numerics.t_end=0.3", "--set", "output.snapshot_interval=0.1")
+    assert r.returncode == 0, r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    cid = str(ds["case_id"].values[0])
+    nf, nw = int(ds["n_fluid"].values[0]), int(ds["n_wall"].values[0])
+    xdmf = out / "snapshots" / f"{cid}.xdmf"
+    assert xdmf.is_file() and not list((out / "snapshots").glob(".*"))     # no temp file left behind
+    with h5py.File(out / "snapshots" / f"{cid}.h5") as h, meshio.xdmf.TimeSeriesReader(xdmf) as reader:
+        names = sorted(k for k in h if isinstance(h[k], h5py.Group))
+        assert names == ["000000", "000001", "000002", "000003"] and reader.num_steps == 4
+        arrays = {"velocity": 3, "pressure": 1, "number_density": 1, "type": 1, "free_surface": 1, "particle_id": 1}
+        for k, name in enumerate(names):
+            g = h[name]
+            # meshio reads the points of one grid only (a fixed mesh): point it at step k's grid
+            reader.mesh_grid = reader.collection[k]
+            points, cells = reader.read_points_cells()
+            t, point_data, _ = reader.read_data(k)
+            assert t == g.attrs["time"] and abs(t - 0.1 * k) < 1e-9
+            assert points.shape == (nf + nw, 3) and len(cells) == 1 and cells[0].type == "vertex"
+            assert len(cells[0].data) == nf + nw
+            np.testing.assert_array_equal(points[:, 0], 0.0)                # 2D: the (y, z) plane at x = 0
+            np.testing.assert_array_equal(points[:, 1:], g["position"][()])
+            if k == 0:
+                walls = points[nf:]
+            np.testing.assert_array_equal(points[nf:], walls)                # the tank's frame: walls at rest
+            assert set(point_data) == set(arrays)
+            for a, width in arrays.items():
+                assert point_data[a].shape == ((nf + nw, 3) if width == 3 else (nf + nw,)), a
+            np.testing.assert_array_equal(point_data["velocity"][:, 0], 0.0)
+            np.testing.assert_array_equal(point_data["velocity"][:, 1:], g["velocity"][()])
+            for a in ("pressure", "number_density", "type", "free_surface"):
+                np.testing.assert_array_equal(point_data[a], g[a][()], err_msg=a)
+            np.testing.assert_array_equal(point_data["particle_id"], np.arange(nf + nw))
+            kind, surface = point_data["type"], point_data["free_surface"]
+            assert (kind[:nf] == 0).all() and (kind[nf:] == 1).all()
+            assert np.isin(surface[:nf], [0, 1]).all() and (surface[nf:] == 0).all() and surface.sum() > 0
+            assert np.isfinite(point_data["number_density"]).all() and (point_data["number_density"][:nf] > 0).all()
+            assert (point_data["velocity"][nf:] == 0).all()
+    # Fig. 4 is drawn from these files
+    r = run_cli("analyze", out)
+    assert r.returncode == 0, r.stderr
+    assert (out / "analysis" / "snapshots.png").stat().st_size > 1000
+
+
+def test_a_killed_run_leaves_an_xdmf_file_that_opens(tmp_path):
+    """The XDMF file is rewritten (atomically) after every snapshot: a run killed mid-way leaves one listing
+    the snapshots written so far."""
+    import h5py
+    import meshio
+
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "sweepmps.cli", "run", str(TINY), "--out", str(out), "--backend", "numpy",
+           "--set", "excitation.frequency=[1.2]", "--set", "numerics.t_end=1.0", "--set", "output.snapshot_interval=0.05"]
+    p = subprocess.Popen(cmd, cwd=ROOT, env=cli_env(SWEEPMPS_SAMPLE_DELAY="0.03"), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 60
+    try:
+        while time.time() < deadline and p.poll() is None:
+            found = list((out / "snapshots").glob("*.xdmf")) if (out / "snapshots").is_dir() else []
+            # kill just after a rewrite (the next snapshot is 5 delayed samples away)
+            if found and found[0].read_text().count('GridType="Uniform"') >= 3:
+                break
+            time.sleep(0.005)
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait(timeout=30)
+    assert p.returncode != 0, "the run ended before it could be killed"
+    (xdmf,) = (out / "snapshots").glob("*.xdmf")
+    with h5py.File(xdmf.with_suffix(".h5")) as h:
+        groups = sorted(k for k in h if isinstance(h[k], h5py.Group))
+        times = [float(h[k].attrs["time"]) for k in groups]
+    with meshio.xdmf.TimeSeriesReader(xdmf) as reader:
+        assert 3 <= reader.num_steps == len(groups) < 20
+        points, _ = reader.read_points_cells()
+        got = [reader.read_data(k) for k in range(reader.num_steps)]
+    assert [t for t, _, _ in got] == times
+    assert all(d["pressure"].shape == (points.shape[0],) for _, d, _ in got)
 
 
 def test_analyze_dispatch_reports_missing_module_or_runs(run_cli, tmp_path):
