@@ -7,6 +7,9 @@
 * ``--set KEY=VALUE`` overrides (or adds) any key; VALUE is a TOML value
   (``numerics.spacing=0.02``, ``excitation.frequency=[1.2, 1.3]``); a VALUE
   that is not valid TOML is taken as a bare string (``tank.shape=box``).
+  The Python API gives overrides as a dict of typed values instead
+  (``{"excitation.frequency": [1.2, 1.3]}``, :func:`override_items`), and a
+  job as a dict of the file's tables (:func:`as_job`).
 * Every case is validated by :func:`solver.config.config_from_dict` before
   anything runs; errors are :class:`JobError` with one line naming the file
   and the key.
@@ -25,8 +28,10 @@ import hashlib
 import itertools
 import json
 import math
+import os
 import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,18 +111,23 @@ def make_case_id(cfg: CaseConfig, values: dict) -> str:
     return f"{readable}_{config_hash(cfg)}" if readable else f"case_{config_hash(cfg)}"
 
 
-def parse_override(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` -> (key, value); VALUE as TOML, else a bare string."""
-    key, sep, value = text.partition("=")
-    key = key.strip()
-    if not sep or not key:
-        raise JobError(f"--set {text!r}: expected KEY=VALUE, e.g. numerics.spacing=0.02")
+def _check_override_key(key: str) -> None:
+    """Refuse an override key that is not a known dotted key TABLE.NAME (:class:`JobError`)."""
     if key.count(".") != 1:
         raise JobError(f"--set {key}: expected a dotted key TABLE.NAME, e.g. numerics.spacing")
     try:
         field_info(key)
     except ConfigError as exc:
         raise JobError(f"--set {exc}") from None
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> (key, value); VALUE as TOML, else a bare string."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise JobError(f"--set {text!r}: expected KEY=VALUE, e.g. numerics.spacing=0.02")
+    _check_override_key(key)
     value = value.strip()
     try:
         parsed = tomllib.loads(f"v = {value}")["v"]
@@ -126,6 +136,98 @@ def parse_override(text: str) -> tuple[str, Any]:
             raise JobError(f"--set {key}: cannot parse {value!r} as a TOML value") from None
         parsed = value
     return key, parsed
+
+
+def override_items(overrides) -> list[tuple[str, Any, str]]:
+    """(key, value, text) of each override.
+
+    ``overrides`` is either what ``--set`` collects, ``KEY=VALUE`` strings (VALUE as TOML,
+    :func:`parse_override`; text: the string itself), or a mapping of dotted keys to typed
+    values (``{"numerics.spacing": 0.02, "excitation.frequency": [1.1, 1.2]}``; text:
+    ``KEY=VALUE`` with VALUE written as TOML, :func:`toml_value`).  The texts are what
+    job.json and sweep.nc record.  Mistakes are :class:`JobError` with the message
+    ``--set`` gives for the same mistake.
+    """
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    if isinstance(overrides, Mapping):
+        out = []
+        for key, value in overrides.items():
+            if not isinstance(key, str):
+                raise JobError(f"--set {key!r}: expected a dotted key TABLE.NAME, e.g. numerics.spacing")
+            key = key.strip()
+            _check_override_key(key)
+            value = _plain(value)
+            try:
+                text = toml_value(value)
+            except TypeError:
+                raise JobError(f"--set {key}: {value!r} is not a job-file value "
+                               "(a number, string, boolean or list of them)") from None
+            out.append((key, value, f"{key}={text}"))
+        return out
+    out = []
+    for item in overrides:
+        if not isinstance(item, str):
+            raise JobError(f"--set {item!r}: expected KEY=VALUE, e.g. numerics.spacing=0.02 "
+                           "(or give the overrides as a dict of keys to values)")
+        key, value = parse_override(item)
+        out.append((key, value, item))
+    return out
+
+
+def _plain(value):
+    """NumPy scalars and arrays, tuples -> Python values and lists (what a TOML file would give)."""
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        value = value.tolist()
+    if isinstance(value, tuple):
+        value = list(value)
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_key(key) -> str:
+    key = str(key)
+    return key if _BARE_KEY.fullmatch(key) else toml_value(key)
+
+
+def toml_value(value) -> str:
+    """``value`` written as a TOML value (the inverse of reading one); TypeError if TOML has none."""
+    value = _plain(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{_toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"no TOML value for {value!r}")
+
+
+def job_toml(raw: dict) -> str:
+    """A job dict (the tables of a job file) written as a job file's TOML text."""
+    blocks = []
+    for table, values in raw.items():
+        lines = [f"[{_toml_key(table)}]"]
+        lines += [f"{_toml_key(k)} = {toml_value(v)}" for k, v in values.items()]
+        blocks.append("\n".join(lines) + "\n")
+    return "\n".join(blocks)
 
 
 def _is_sweepable(key: str) -> bool:
@@ -150,6 +252,32 @@ def load_job(path, overrides=()) -> Job:
     return expand_job(raw, overrides, path=str(path), text=text)
 
 
+DICT_JOB_PATH = "<job dict>"    # the job path that a job given as a dict gets (messages, job.json)
+
+
+def as_job(job_or_path, overrides=None) -> Job:
+    """The validated :class:`Job` of a job file's path, a dict of a job file's tables, or a :class:`Job`.
+
+    ``overrides``: ``KEY=VALUE`` strings (as ``--set`` gives them) or a dict of dotted
+    keys to typed values (:func:`override_items`).  A dict job's text (job.json,
+    sweep.nc's ``job_text``) is the dict written as TOML (:func:`job_toml`); its path is
+    ``<job dict>``.  A :class:`Job` is taken as it is (no overrides).  Raises
+    :class:`JobError` (one line) on any mistake.
+    """
+    if isinstance(job_or_path, Job):
+        if override_items(overrides):
+            raise JobError(f"{job_or_path.path}: overrides apply to a job file or a job dict, not to a loaded Job")
+        return job_or_path
+    if isinstance(job_or_path, Mapping):
+        raw = _plain(job_or_path)         # NumPy arrays and scalars as lists and numbers
+        job = expand_job(raw, overrides, path=DICT_JOB_PATH)
+        job.text = job_toml(json.loads(json.dumps(raw, default=str)))
+        return job
+    if isinstance(job_or_path, (str, os.PathLike)):
+        return load_job(job_or_path, overrides)
+    raise JobError(f"expected a job file's path or a dict of its tables, got {type(job_or_path).__name__}")
+
+
 def expand_job(raw: dict, overrides=(), *, path: str = "<job>", text: str = "") -> Job:
     """Expand a job dict (as read from TOML) into validated cases."""
     raw = json.loads(json.dumps(raw, default=str))    # deep copy (TOML dates become strings)
@@ -166,8 +294,8 @@ def expand_job(raw: dict, overrides=(), *, path: str = "<job>", text: str = "") 
             except ConfigError as exc:
                 raise JobError(f"{path}: {exc}") from None
             keys.append(key)
-    for item in overrides:
-        key, value = parse_override(item)
+    items = override_items(overrides)
+    for key, value, _ in items:
         t, n = key.split(".")
         raw.setdefault(t, {})[n] = value
         if key not in keys:
@@ -189,7 +317,7 @@ def expand_job(raw: dict, overrides=(), *, path: str = "<job>", text: str = "") 
             sweep_keys.append(key)
             sweep_values[key] = list(v)
     job = Job(path=path, text=text, raw=raw, sweep_keys=sweep_keys, sweep_values=sweep_values,
-              overrides=tuple(overrides))
+              overrides=tuple(t for _, _, t in items))
     grids = [list(enumerate(sweep_values[k])) for k in sweep_keys]
     seen = {}
     for combo in itertools.product(*grids):
@@ -231,5 +359,6 @@ def case_to_dict(c: Case) -> dict:
     return {"case_id": c.case_id, "values": c.values, "index": list(c.index), "config": c.config.to_dict()}
 
 
-__all__ = ["Case", "Job", "JobError", "load_job", "expand_job", "parse_override", "make_case_id", "config_hash",
-           "canonical_json", "dim_names", "case_to_dict", "case_from_dict"]
+__all__ = ["Case", "Job", "JobError", "load_job", "expand_job", "as_job", "parse_override", "override_items",
+           "toml_value", "job_toml", "make_case_id", "config_hash", "canonical_json", "dim_names", "case_to_dict",
+           "case_from_dict"]

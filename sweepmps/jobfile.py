@@ -10,16 +10,21 @@ from sweepfiles.jobfile import (  # noqa: F401
     Case,
     Job,
     JobError,
+    as_job,
     canonical_json,
     case_from_dict,
     case_to_dict,
     config_hash,
     dim_names,
     expand_job,
+    job_toml,
     load_job,
     make_case_id,
+    override_items,
     parse_override,
+    toml_value,
 )
 
-__all__ = ["Case", "Job", "JobError", "load_job", "expand_job", "parse_override", "make_case_id", "config_hash",
-           "canonical_json", "dim_names", "case_to_dict", "case_from_dict"]
+__all__ = ["Case", "Job", "JobError", "load_job", "expand_job", "as_job", "parse_override", "override_items",
+           "toml_value", "job_toml", "make_case_id", "config_hash", "canonical_json", "dim_names", "case_to_dict",
+           "case_from_dict"]
