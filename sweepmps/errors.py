@@ -1,4 +1,4 @@
-"""The sweep's user-mistake error (exit status 2, one line, before anything runs)."""
+"""The sweep's errors that stop a run before anything runs (exit status 2, one line)."""
 
 from __future__ import annotations
 
@@ -7,3 +7,7 @@ from sweepfiles.jobfile import JobError
 
 class UserError(JobError):
     """A mistake the user has to fix before anything runs (exit status 2)."""
+
+
+class SetupError(RuntimeError):
+    """An unexpected error while checking or preparing a run, before any case runs (exit status 2, one line)."""

@@ -1,6 +1,7 @@
 """Running a job on every rank: check first, then the shared queue of cases, then gather.
 
-:func:`run_job` is the whole run:
+:func:`execute` is the whole run (:func:`run_job`: the same, its errors reported as
+one line and an exit status, as the command line needs them):
 
 1. cost estimates (:mod:`sweepmps.costs`, rank 0; also validates the scenes);
 2. every rank's backend (:func:`rank_backend`): usable on every rank before anything is written;
@@ -17,12 +18,14 @@ reads no environment variable.
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
+from pathlib import Path
 
 from sweepfiles.jobfile import Job, JobError
 
 from .case import run_case
 from .costs import dry_run_lines, estimate_costs
-from .errors import UserError  # noqa: F401  (raised by the folder and cost checks; re-exported)
+from .errors import SetupError, UserError
 from .folder import OutputFolder
 from .hooks import NO_HOOKS, RunHooks
 from .mpi import pick_device, world
@@ -30,16 +33,23 @@ from .progress import Reporter
 
 
 def _root_call(comm, fn):
-    """Run ``fn`` on rank 0 and broadcast (result, error message) to every rank."""
+    """Run ``fn`` on rank 0 and broadcast its result to every rank; on every rank, raise what it raised.
+
+    A :class:`JobError` (a user mistake) is raised as :class:`UserError`, anything else as
+    :class:`SetupError` (an unexpected error on rank 0 must not leave the other ranks waiting).
+    """
     res, err = None, None
     if comm.rank == 0:
         try:
             res = fn()
         except JobError as exc:
-            err = str(exc)
-        except Exception as exc:  # an unexpected error on rank 0 must not leave the other ranks waiting
-            err = f"{type(exc).__name__}: {exc}"
-    return comm.bcast((res, err), root=0)
+            err = ("user", str(exc))
+        except Exception as exc:
+            err = ("setup", f"{type(exc).__name__}: {exc}")
+    res, err = comm.bcast((res, err), root=0)
+    if err:
+        raise (UserError if err[0] == "user" else SetupError)(err[1])
+    return res
 
 
 def rank_backend(backend: str, comm, stream) -> tuple[str, int | None]:
@@ -69,29 +79,44 @@ def rank_backend(backend: str, comm, stream) -> tuple[str, int | None]:
     return "numpy", None
 
 
-def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_run: bool = False,
-            comm=None, stream=None, hooks: RunHooks = NO_HOOKS) -> int:
-    """Run every pending case of ``job`` into ``out`` on all ranks; returns the exit status (0, 1 or 2).
+@dataclass(frozen=True)
+class RunOutcome:
+    """What a run (:func:`execute`) ended with, the same on every rank."""
 
+    n_cases: int
+    n_failed: int = 0
+    sweep_file: Path | None = None     # the gathered sweep.nc (None: a dry run, or gathering failed)
+    gather_error: str | None = None    # why gathering failed (already reported on the stream)
+
+    @property
+    def code(self) -> int:
+        """The exit status: 0 every case ok (or a dry run), 1 some case failed or gathering failed."""
+        return 1 if self.n_failed or self.gather_error else 0
+
+
+def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_run: bool = False,
+            comm=None, stream=None, hooks: RunHooks = NO_HOOKS) -> RunOutcome:
+    """Run every pending case of ``job`` into ``out`` on all ranks, then gather ``sweep.nc``.
+
+    A user mistake found before anything is written (a bad scene, an unusable
+    ``backend``, a folder holding another job, an unwritable folder) raises
+    :class:`UserError` with its one-line message on every rank; an unexpected error
+    while checking or preparing (on rank 0) raises :class:`SetupError` on every rank.
+    A case that fails does not raise: it is counted in :attr:`RunOutcome.n_failed` and
+    recorded in its case file.  ``dry_run``: the table of cases is printed (rank 0) and
+    nothing runs or is written.  Progress goes to ``stream`` (default stderr).
     ``hooks``: the test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).
     """
     comm = comm or world()
     stream = stream or sys.stderr
     folder = OutputFolder(out)
 
-    def err(msg):
-        if comm.rank == 0:
-            print(f"sweepmps: error: {msg}", file=stream)
-        return 2
-
-    costs, e = _root_call(comm, lambda: estimate_costs(job))
-    if e:
-        return err(e)
+    costs = _root_call(comm, lambda: estimate_costs(job))
     if dry_run:
         if comm.rank == 0:
             for line in dry_run_lines(job, costs):
                 print(line)
-        return 0
+        return RunOutcome(n_cases=len(job.cases))
     # every rank's backend must be usable before anything is written
     name, device, problem = "numpy", None, None
     try:
@@ -100,7 +125,7 @@ def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
         problem = f"--backend {backend}: {exc}" if not str(exc).startswith("--backend") else str(exc)
     problems = [p for p in comm.allgather(problem) if p]
     if problems:
-        return err(problems[0])
+        raise UserError(problems[0])
 
     def setup():
         folder.check(job)
@@ -108,10 +133,7 @@ def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
         todo, done = folder.pending(job, costs, force)
         return [c.case_id for c in todo], [c.case_id for c in done]
 
-    got, e = _root_call(comm, setup)
-    if e:
-        return err(e)
-    todo_ids, done_ids = got
+    todo_ids, done_ids = _root_call(comm, setup)
     if backend == "auto":
         gpus = comm.allgather(name == "cupy")
         if comm.rank == 0 and not all(gpus):
@@ -133,13 +155,34 @@ def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
             failed += status != "ok"
     comm.barrier()
     n_failed = sum(comm.allgather(failed))
-    code = 1 if n_failed else 0
+    gathered = (None, None)
     if comm.rank == 0:
         try:
             path = folder.gather()
             print(f"sweepmps: wrote {path} ({len(job.cases) - n_failed - 0}/{len(job.cases)} case(s) ok"
                   f"{'' if not n_failed else f', {n_failed} failed'})", file=stream)
+            gathered = (path, None)
         except Exception as exc:
-            print(f"sweepmps: error: gathering {folder.sweep_file} failed: {exc}", file=stream)
-            code = 1
-    return comm.bcast(code, root=0)
+            msg = f"gathering {folder.sweep_file} failed: {exc}"
+            print(f"sweepmps: error: {msg}", file=stream)
+            gathered = (None, msg)
+    path, gather_error = comm.bcast(gathered, root=0)
+    return RunOutcome(n_cases=len(job.cases), n_failed=n_failed, sweep_file=path, gather_error=gather_error)
+
+
+def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_run: bool = False,
+            comm=None, stream=None, hooks: RunHooks = NO_HOOKS) -> int:
+    """:func:`execute`, its errors reported as one line on ``stream`` (rank 0); returns the exit status (0, 1 or 2).
+
+    ``hooks``: the test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).
+    """
+    comm = comm or world()
+    stream = stream or sys.stderr
+    try:
+        outcome = execute(job, out, backend=backend, force=force, dry_run=dry_run, comm=comm, stream=stream,
+                          hooks=hooks)
+    except (UserError, SetupError) as exc:
+        if comm.rank == 0:
+            print(f"sweepmps: error: {exc}", file=stream)
+        return 2
+    return outcome.code
