@@ -9,7 +9,9 @@ Both return an exit status: 0 on success, 2 on a user mistake (one line on stder
 Run standalone with ``python -m analysis.cli theory JOB.toml`` / ``analyze DIR``.
 
 Job files are read with :mod:`sweepfiles.jobfile` (the layer below both the sweep
-and the analysis), so that the analysis never imports the sweep framework.
+and the analysis), so that the analysis never imports the sweep framework.  The
+theory itself is :func:`analysis.theory.job_theory`, which ``sweepmps.theory()``
+returns as a dict (what ``--json`` prints).
 ``analyze`` draws its figures headless: it selects matplotlib's Agg backend
 before :mod:`analysis.figures` is imported (importing that module sets none).
 """
@@ -18,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
 __all__ = ["add_theory_arguments", "theory_main", "add_analyze_arguments", "analyze_main", "main"]
@@ -47,46 +48,24 @@ def _err(msg: str) -> int:
     return 2
 
 
-def _num(v):
-    return None if v is None or not math.isfinite(v) else float(v)
-
-
 def theory_main(args) -> int:
     """Natural frequencies of the job's tank and the linear force amplitude of each case."""
     from solver.config import ConfigError
     from solver.scenes import SCENES
 
-    from sweepfiles.jobfile import load_job
+    from sweepfiles.jobfile import as_job
 
-    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, solve_modes
+    from .theory import job_theory
 
-    res = args.resolution or DEFAULT_RESOLUTION
     try:
-        job = load_job(args.job, overrides=list(args.overrides or []))
+        job = as_job(args.job, list(args.overrides or []))
+        theory = job_theory(job, modes=args.modes, resolution=args.resolution)
     except (ConfigError, ValueError) as exc:
         return _err(str(exc))
-    if not job.cases:
-        return _err(f"{args.job}: the job has no case")
-    first = job.cases[0].config
-    try:
-        freqs = natural_frequencies(first, args.modes, resolution=res)
-        modes = solve_modes(first, res)
-    except ValueError as exc:
-        return _err(str(exc))
-    tanks = {}
-    cases = []
-    for c in job.cases:
-        e = c.config.excitation
-        try:
-            fa = force_amplitude(c.config, e.frequency, e.amplitude, resolution=res)
-        except ValueError as exc:
-            return _err(f"case {c.case_id}: {exc}")
-        cases.append({"frequency": float(e.frequency), "amplitude": float(e.amplitude),
-                      "linear_force_amplitude_n": _num(fa)})
-        tanks[c.case_id] = c.config
     if args.json:
-        print(json.dumps({"natural_frequencies_hz": [float(f) for f in freqs], "cases": cases}))
+        print(json.dumps(theory.to_dict()))
         return 0
+    first, modes, freqs, cases = job.cases[0].config, theory.section_modes, theory.natural_frequencies_hz, theory.cases
     t = first.tank
     print(f"tank: {t.shape}, fill {t.fill}, {SCENES[t.shape].dimensions_text(first.to_dict()['tank'])}")
     print("natural frequencies (linear potential flow, transverse modes):")

@@ -1,0 +1,69 @@
+"""Linear theory of a job: its tank's natural frequencies and each case's linear force amplitude.
+
+:func:`job_theory` is the one computation behind ``sweepmps theory`` (:mod:`analysis.cli`,
+which prints it as a table or, with ``--json``, :meth:`JobTheory.to_dict`) and
+``sweepmps.theory()`` (which returns :meth:`JobTheory.to_dict`).  The natural
+frequencies are the first case's tank's (:func:`analysis.linear.natural_frequencies`);
+each case gets the steady amplitude of the linear sway force at its own frequency and
+amplitude (:func:`analysis.linear.force_amplitude`; None at a resonance).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sweepfiles.jobfile import Job, JobError
+
+__all__ = ["JobTheory", "job_theory"]
+
+
+def _num(v):
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+@dataclass(frozen=True)
+class JobTheory:
+    """The linear theory of a job (:func:`job_theory`)."""
+
+    job: Job
+    natural_frequencies_hz: list      # the first case's tank, lowest first (symmetric modes included)
+    cases: list                       # per case: {frequency, amplitude, linear_force_amplitude_n (None: resonance)}
+    section_modes: object             # analysis.linear.Modes of the first case's tank
+    resolution: int
+
+    def to_dict(self) -> dict:
+        """What ``sweepmps theory --json`` prints: ``natural_frequencies_hz`` and ``cases``."""
+        return {"natural_frequencies_hz": list(self.natural_frequencies_hz), "cases": [dict(c) for c in self.cases]}
+
+
+def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> JobTheory:
+    """The linear theory of ``job``: ``modes`` natural frequencies, each case's linear force amplitude.
+
+    ``resolution``: finite-element cells per side (default :data:`analysis.linear.DEFAULT_RESOLUTION`).
+    A job the theory cannot treat (no case, a tank shape or fill it does not cover)
+    raises :class:`sweepfiles.jobfile.JobError` with a one-line message.
+    """
+    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, solve_modes
+
+    res = resolution or DEFAULT_RESOLUTION
+    if not job.cases:
+        raise JobError(f"{job.path}: the job has no case")
+    first = job.cases[0].config
+    try:
+        freqs = natural_frequencies(first, modes, resolution=res)
+        section = solve_modes(first, res)
+    except JobError:
+        raise
+    except ValueError as exc:
+        raise JobError(str(exc)) from None
+    cases = []
+    for c in job.cases:
+        e = c.config.excitation
+        try:
+            fa = force_amplitude(c.config, e.frequency, e.amplitude, resolution=res)
+        except ValueError as exc:
+            raise JobError(f"case {c.case_id}: {exc}") from None
+        cases.append({"frequency": float(e.frequency), "amplitude": float(e.amplitude),
+                      "linear_force_amplitude_n": _num(fa)})
+    return JobTheory(job, [float(f) for f in freqs], cases, section, res)
