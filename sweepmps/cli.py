@@ -21,13 +21,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
 from . import __version__
-
-
-def _default_out(job_path: str) -> str:
-    return str(Path("runs") / Path(job_path).stem)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -90,8 +85,9 @@ def hooks_from_env(environ=None):
 
 
 def cmd_run(args) -> int:
-    from sweepfiles.jobfile import JobError, load_job
+    from sweepfiles.jobfile import JobError
 
+    from .api import default_out, load
     from .mpi import world
     from .runner import run_job
 
@@ -104,26 +100,24 @@ def cmd_run(args) -> int:
                   file=sys.stderr)
         return 2
     try:
-        job = load_job(args.job, args.overrides)
+        job = load(args.job, args.overrides)
+        out = args.out or default_out(args.job)
     except JobError as exc:
         if comm.rank == 0:
             print(f"sweepmps: error: {exc}", file=sys.stderr)
         return 2
-    out = args.out or _default_out(args.job)
     return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm, hooks=hooks)
 
 
 def cmd_gather(args) -> int:
-    from .folder import OutputFolder
+    from sweepfiles.jobfile import JobError
 
-    d = OutputFolder(args.dir)
-    if not d.has_job():
-        print(f"sweepmps: error: {d.root}: not a sweepmps output folder (no {d.job_file.name})", file=sys.stderr)
-        return 2
+    from .api import gather
+
     try:
-        path = d.gather(args.output)
-    except (OSError, ValueError) as exc:
-        print(f"sweepmps: error: gather {d.root}: {exc}", file=sys.stderr)
+        path = gather(args.dir, args.output)
+    except JobError as exc:
+        print(f"sweepmps: error: {exc}", file=sys.stderr)
         return 2
     print(f"sweepmps: wrote {path}", file=sys.stderr)
     return 0
