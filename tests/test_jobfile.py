@@ -108,3 +108,30 @@ def test_moved_key_names_its_new_place():
         job({"numerics": {"stop_when_periodic": True}})
     j = job({"run": {"stop_when_periodic": True, "periodic_periods": 2}})
     assert j.cases[0].config.run.stop_when_periodic and j.cases[0].config.run.periodic_periods == 2
+
+
+def test_typed_overrides_are_the_set_strings():
+    import numpy as np
+
+    typed = job(overrides={"excitation.frequency": np.array([1.1, 1.3]), "numerics.spacing": 0.04,
+                           "tank.shape": "box"})
+    text = job(overrides=["excitation.frequency=[1.1, 1.3]", "numerics.spacing=0.04", "tank.shape=box"])
+    assert [c.case_id for c in typed.cases] == [c.case_id for c in text.cases]
+    assert typed.overrides == ("excitation.frequency=[1.1, 1.3]", "numerics.spacing=0.04", 'tank.shape="box"')
+    with pytest.raises(JobError, match=r"--set numerics\.nope"):
+        job(overrides={"numerics.nope": 1})
+    with pytest.raises(JobError, match=r"numerics\.dt: None is not"):
+        job(overrides={"numerics.dt": None})
+
+
+def test_dict_job_text_is_its_toml():
+    import tomllib
+
+    from sweepmps.jobfile import as_job, job_toml, toml_value
+
+    raw = {**BASE, "output": {"probes": [[0.2, 0.05]], "gauges": [0.0]}, "excitation": {"frequency": [1.0, 1.2]}}
+    assert tomllib.loads(job_toml(raw)) == raw
+    for v in ['a "quoted" \\ line\n\x7f é', 1e-300, float("inf"), -3, True, [[0.1, 2]]]:
+        assert tomllib.loads(f"v = {toml_value(v)}")["v"] == v
+    j = as_job(raw)
+    assert j.path == "<job dict>" and tomllib.loads(j.text) == raw and len(j.cases) == 2
