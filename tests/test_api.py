@@ -141,10 +141,12 @@ def test_dict_job_mistakes(tmp_path):
 @pytest.mark.mpi
 def test_run_under_mpiexec(mpiexec, tmp_path):
     out = tmp_path / "mpi"
-    code = ("import sys, sweepmps; ds = sweepmps.run(sys.argv[1], out=sys.argv[2], backend='numpy', "
-            "overrides={'numerics.t_end': 0.05}); print('statuses', ds['status'].values.tolist())")
+    code = ("import json, sys, sweepmps; from sweepmps.mpi import world; "
+            "ds = sweepmps.run(sys.argv[1], out=sys.argv[2], backend='numpy', overrides={'numerics.t_end': 0.05}); "
+            "open(f'{sys.argv[2]}.rank{world().rank}', 'w').write(json.dumps(ds['status'].values.tolist()))")
     r = subprocess.run([mpiexec, "-n", "2", sys.executable, "-c", code, str(TINY), str(out)], cwd=ROOT,
                        env=cli_env(), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert "[rank 0 " in r.stderr and "[rank 1 " in r.stderr
-    assert r.stdout.count("statuses ['ok', 'ok', 'ok']") == 2          # every rank gets the Dataset
+    for rank in (0, 1):                                                # every rank gets the Dataset
+        assert json.loads((tmp_path / f"mpi.rank{rank}").read_text()) == ["ok"] * 3
