@@ -76,7 +76,7 @@ def body_rates(angles, rates, accels):
     return omega, alpha
 
 
-def _harmonic(t, amplitude, frequency, phase, ramp_periods):
+def harmonic(t, amplitude, frequency, phase, ramp_periods):
     """s(t) A sin(w t + phase) with a half-cosine ramp s over ramp_periods; (value, rate, second derivative)."""
     if amplitude == 0.0 or frequency <= 0.0:
         return 0.0, 0.0, 0.0
@@ -112,11 +112,11 @@ class HarmonicMotion:
     def at(self, t: float) -> Kinematics:
         e = self.e
         d, v, a = np.zeros(3), np.zeros(3), np.zeros(3)
-        d[self.axis], v[self.axis], a[self.axis] = _harmonic(t, e.amplitude, e.frequency, e.phase, e.ramp_periods)
+        d[self.axis], v[self.axis], a[self.axis] = harmonic(t, e.amplitude, e.frequency, e.phase, e.ramp_periods)
         if not self.rotating:
             z = np.zeros(3)
             return Kinematics(d, v, a, z, np.eye(3), z, z)
-        ang, rate, acc = (np.array(x) for x in zip(*(_harmonic(t, amp, f, ph, e.ramp_periods) for amp, f, ph in self.rot)))
+        ang, rate, acc = (np.array(x) for x in zip(*(harmonic(t, amp, f, ph, e.ramp_periods) for amp, f, ph in self.rot)))
         omega, alpha = body_rates(ang, rate, acc)
         return Kinematics(d, v, a, ang, rotation_matrix(*ang), omega, alpha)
 

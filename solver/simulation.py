@@ -38,7 +38,7 @@ OPERATORS = ("number_density", "gradient", "laplacian")
 
 def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float, phase: float = 0.0):
     """Sway y(t) = s(t) A sin(2 pi f t + phase) (eq. 9) with a half-cosine ramp s; (y, y', y'') [m, m/s, m/s^2]."""
-    return motion._harmonic(t, amplitude, frequency, phase, ramp_periods)
+    return motion.harmonic(t, amplitude, frequency, phase, ramp_periods)
 
 
 class Simulation:
