@@ -58,6 +58,9 @@ def test_kill_and_resume(mpiexec, run_cli, tmp_path, tiny_baseline):
         p.wait(timeout=30)
     assert p.returncode != 0, "the run ended before it could be killed"
     time.sleep(0.3)
+    # a checkpoint seen before the kill may belong to a case that finished (and removed it) before the
+    # kill landed: the resumed run must resume exactly the checkpoints left after it
+    had_checkpoint = had_checkpoint and any((out / "checkpoints").glob("*.h5"))
     done = {f.name: f.stat().st_mtime_ns for f in (out / "cases").glob("*.nc")}
     assert 1 <= len(done) < 3
     r = run_cli("gather", out)                    # gather what exists: the rest is unfinished
