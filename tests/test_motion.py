@@ -116,3 +116,24 @@ def test_uniformly_accelerated_tank_tilts_its_surface_and_loads_the_tank_with_m_
     m = sim.liquid_mass
     assert force[1] == pytest.approx(-m * a0, rel=0.01)
     assert force[2] == pytest.approx(-m * G, rel=0.005)
+
+
+def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
+    """A square box (0.2 m x 0.2 m, 0.1 m deep, 3D, l0 = 0.02) yawing at a constant omega about its vertical
+    axis, the liquid at rest in the tank at t = 0: its time-mean pressure on the bottom follows
+    P = rho (omega^2 r^2 / 2 - g z) + C, with C from the liquid's volume (the paraboloid surface)."""
+    w, t_end, r1, h0, a = 5.0, 2.0, 0.08, 0.1, 0.1
+    f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
+    cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
+                            "excitation": {"motion": "file", "motion_file": f},
+                            "numerics": {"dimension": 3, "spacing": 0.02, "dt": 1e-3, "t_end": t_end},
+                            "output": {"interval": 0.01, "probes": [[0.0, 0.0, 0.0], [0.0, r1, 0.0], [r1, 0.0, 0.0]]}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    s = run(sim).arrays()
+    p = s["probe_pressure"][s["time"] > 1.0].mean(axis=0)
+    rise = 1000.0 * w * w * r1 * r1 / 2                    # centre to r1, at the same depth
+    assert p[1] - p[0] == pytest.approx(rise, rel=0.1) and p[2] - p[0] == pytest.approx(rise, rel=0.1), p
+    # the surface z = z_c + w^2 r^2 / (2 g) keeps the volume: z_c = h0 - w^2 <r^2> / (2 g), <r^2> = 2 a^2 / 3
+    z_c = h0 - w * w * (2 * a * a / 3) / (2 * G)
+    probe_z = sim.particles.positions[np.asarray(sim.probe_index)[0]][:, -1].mean()
+    assert p[0] == pytest.approx(1000.0 * G * (z_c - probe_z), rel=0.02)
