@@ -52,10 +52,17 @@ def _time_backend(backend) -> dict:
     return spent
 
 
-def measure(dim: int, warm_s: float, steps: int, windows: int) -> dict:
+# --models old: the solver's defaults before the accuracy work, for the cost of the new ones on one machine
+OLD_MODELS = ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero", "wall_layout": "lattice",
+               "wall_rows": "plain"}, {"wall_force": "pair_reaction"})
+
+
+def measure(dim: int, warm_s: float, steps: int, windows: int, old: bool = False) -> dict:
+    numerics, output = OLD_MODELS if old else ({}, {})
     cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
                             "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 100.0,
-                                         "settle_time": 0.0 if dim == 3 else 0.1}})
+                                         "settle_time": 0.0 if dim == 3 else 0.1, **numerics},
+                            "output": dict(output)})
     t0 = time.perf_counter()
     backend = make_backend("numpy")
     sim = Simulation(cfg, backend)
@@ -90,15 +97,19 @@ def main():
     ap.add_argument("--no-3d", action="store_true")
     ap.add_argument("--steps", type=int, default=1000, help="steps per 2D window")
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
+    ap.add_argument("--models", choices=("new", "both"), default="new",
+                    help="both: also the defaults before the accuracy work, in the same process")
     args = ap.parse_args()
     rows = [measure(2, 2.0, args.steps, args.windows)]
+    if args.models == "both":
+        rows.append({**measure(2, 2.0, args.steps, args.windows, old=True), "models": "old"})
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     print(f"{'case':36s} {'particles':>9s} {'median':>8s} {'best':>8s} {'CG it':>6s}  phases of the best window (ms/step)")
     for r in rows:
         ph = " ".join(f"{k}={v:.3f}" for k, v in r["phase_ms_best_window"].items())
-        print(f"{r['case']:36s} {r['n_particles']:9d} {r['ms_per_step_median']:8.2f} {r['ms_per_step_best']:8.2f} "
+        print(f"{r['case'] + (' (old models)' if r.get('models') == 'old' else ''):36s} {r['n_particles']:9d} {r['ms_per_step_median']:8.2f} {r['ms_per_step_best']:8.2f} "
               f"{r['cg_iterations']:6.1f}  {ph}")
     out = {"host": socket.gethostname(), "cpu": platform.processor() or platform.machine(), "commit": commit,
            "date": time.strftime("%Y-%m-%d"), "rows": rows}
