@@ -22,7 +22,6 @@ import math
 import platform
 import socket
 import subprocess
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -31,6 +30,8 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 ROOT = Path(__file__).resolve().parent.parent
+
+from solver import run  # noqa: E402  (the driver; the rest is imported in the worker processes)
 
 G = 9.81
 CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
@@ -49,7 +50,7 @@ COMBOS = [   # (label, numerics overrides, output overrides)
 
 
 def _sim(tank, numerics, excitation, output=None):
-    from solver import Simulation, config_from_dict, make_backend, run
+    from solver import Simulation, config_from_dict, make_backend
     cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
                             "numerics": {"dimension": 2, **numerics}, "output": {"interval": 0.005, **(output or {})}})
     return Simulation(cfg, make_backend("numpy", quiet=True))

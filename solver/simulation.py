@@ -333,7 +333,7 @@ class Simulation:
     # -------------------------------------------------------------- diagnostics
     def diagnostics(self) -> dict:
         """Host values at the current state: probes, gauges, kinetic energy, volume, free-surface count."""
-        xp, be, nf, d, l0 = self.xp, self.backend, self.nf, self.dim, self.l0
+        xp, be, nf = self.xp, self.backend, self.nf
         probe_p = be.to_host(xp.mean(self.pressure[self.probe_index], axis=1))
         elev = self._strip_elevation(self.pos)
         ke = 0.5 * self.mass * float(xp.sum(self.vel * self.vel))

@@ -23,6 +23,31 @@ def cli_env(**extra) -> dict:
     return env
 
 
+def run_and_kill_when(cmd, ready, *, env=None, timeout=60.0, poll=0.005) -> bool:
+    """Start ``cmd`` (in its own process group), SIGKILL the group as soon as ``ready()`` is true (or at
+    ``timeout`` s, or when it ends by itself); returns whether ``ready()`` was seen before the kill."""
+    import signal
+    import time
+
+    p = subprocess.Popen(cmd, cwd=ROOT, env=cli_env(**(env or {})), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline, seen = time.time() + timeout, False
+    try:
+        while time.time() < deadline and p.poll() is None:
+            if ready():
+                seen = True
+                break
+            time.sleep(poll)
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait(timeout=30)
+    assert p.returncode != 0, "the run ended before it could be killed"
+    return seen
+
+
 def find_mpiexec() -> str | None:
     """mpiexec next to the interpreter (the mpich wheel's), else on PATH."""
     here = Path(sys.executable).parent / "mpiexec"

@@ -7,7 +7,6 @@ Regenerate it only for a deliberate change of the physics (say which in the comm
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np

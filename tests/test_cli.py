@@ -1,16 +1,12 @@
 """The command line end to end, in one process: a tiny sweep, reproducibility and every kind of bad input."""
 
 import json
-import os
-import signal
-import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, TINY, cli_env
+from conftest import TINY, run_and_kill_when
 from sweepmps.dataset import open_netcdf
 
 SERIES = ["force", "force_momentum", "probe_pressure", "elevation", "kinetic_energy", "volume", "cg_iterations",
@@ -238,23 +234,13 @@ def test_a_killed_run_leaves_an_xdmf_file_that_opens(tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "sweepmps.cli", "run", str(TINY), "--out", str(out), "--backend", "numpy",
            "--set", "excitation.frequency=[1.2]", "--set", "numerics.t_end=1.0", "--set", "output.snapshot_interval=0.05"]
-    p = subprocess.Popen(cmd, cwd=ROOT, env=cli_env(SWEEPMPS_SAMPLE_DELAY="0.03"), stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 60
-    try:
-        while time.time() < deadline and p.poll() is None:
-            found = list((out / "snapshots").glob("*.xdmf")) if (out / "snapshots").is_dir() else []
-            # kill just after a rewrite (the next snapshot is 5 delayed samples away)
-            if found and found[0].read_text().count('GridType="Uniform"') >= 3:
-                break
-            time.sleep(0.005)
-    finally:
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        p.wait(timeout=30)
-    assert p.returncode != 0, "the run ended before it could be killed"
+
+    def rewritten_three_times():
+        found = list((out / "snapshots").glob("*.xdmf")) if (out / "snapshots").is_dir() else []
+        # kill just after a rewrite (the next snapshot is 5 delayed samples away)
+        return bool(found) and found[0].read_text().count('GridType="Uniform"') >= 3
+
+    run_and_kill_when(cmd, rewritten_three_times, env={"SWEEPMPS_SAMPLE_DELAY": "0.03"})
     (xdmf,) = (out / "snapshots").glob("*.xdmf")
     with h5py.File(xdmf.with_suffix(".h5")) as h:
         groups = sorted(k for k in h if isinstance(h[k], h5py.Group))

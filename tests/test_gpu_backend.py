@@ -13,7 +13,6 @@ from solver.protocol import StaticSetup
 from solver.backend_numpy import NumpyBackend
 from solver.operators import jacobi_pcg, lattice_constants
 from solver.gradients import GRADIENT_MODELS
-from solver.kernels import KERNELS
 
 cp = pytest.importorskip("cupy")
 try:
@@ -267,7 +266,6 @@ def test_corrected_gradient_with_shifting_matches_numpy():
     from solver.backend import make_backend
     from solver.config import config_from_dict
     from solver.simulation import Simulation
-    from solver.driver import run
 
     dt, spacing, steps = 5e-4, 0.02, 50
     cfg = config_from_dict({"numerics": {"dimension": 2, "spacing": spacing, "dt": dt, "t_end": steps * dt,

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import curve_fit
 
-from solver import InstabilityError, Simulation, config_from_dict, make_backend, run
+from solver import Simulation, config_from_dict, make_backend, run
 from solver import boundary, gradients, kernels, ppe, shifting, stabilisers, surface
 
 RHO, G = 1000.0, 9.81

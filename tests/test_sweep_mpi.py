@@ -1,15 +1,12 @@
 """MPI distribution: 2 ranks vs 1, kill and resume, failure isolation, more ranks than cases."""
 
-import os
-import signal
-import subprocess
 import sys
 import time
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, TINY, cli_env
+from conftest import TINY, run_and_kill_when
 from sweepmps.dataset import open_netcdf
 
 pytestmark = pytest.mark.mpi
@@ -38,25 +35,13 @@ def test_kill_and_resume(mpiexec, run_cli, tmp_path, tiny_baseline):
     out = tmp_path / "killed"
     cmd = [mpiexec, "-n", "2", sys.executable, "-m", "sweepmps.cli", "run", str(TINY), "--out", str(out),
            "--backend", "numpy"]
-    p = subprocess.Popen(cmd, cwd=ROOT, env=cli_env(SWEEPMPS_SAMPLE_DELAY="0.03"), stdout=subprocess.DEVNULL,
-                         stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 60
-    had_checkpoint = False
-    try:
-        while time.time() < deadline and p.poll() is None:
-            cases = list((out / "cases").glob("*.nc")) if (out / "cases").is_dir() else []
-            ckpts = list((out / "checkpoints").glob("*.h5")) if (out / "checkpoints").is_dir() else []
-            if cases and ckpts:
-                had_checkpoint = True
-                break
-            time.sleep(0.02)
-    finally:
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        p.wait(timeout=30)
-    assert p.returncode != 0, "the run ended before it could be killed"
+
+    def case_and_checkpoint():
+        cases = list((out / "cases").glob("*.nc")) if (out / "cases").is_dir() else []
+        ckpts = list((out / "checkpoints").glob("*.h5")) if (out / "checkpoints").is_dir() else []
+        return bool(cases and ckpts)
+
+    had_checkpoint = run_and_kill_when(cmd, case_and_checkpoint, env={"SWEEPMPS_SAMPLE_DELAY": "0.03"}, poll=0.02)
     time.sleep(0.3)
     # a checkpoint seen before the kill may belong to a case that finished (and removed it) before the
     # kill landed: the resumed run must resume exactly the checkpoints left after it
