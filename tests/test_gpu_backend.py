@@ -288,3 +288,51 @@ def test_reduced_precision_close_to_float64(precision):
     b = _series(2, 0.02, make_backend("cupy"), precision=precision)
     assert np.all(np.isfinite(b["force"]))
     assert rel_err(b["force"], a["force"]) <= 5e-2
+
+
+def _motion_series(backend, steps=120):
+    """A 3D box that surges, rolls, pitches and yaws at once (every term of the tank-frame body force)."""
+    from solver.config import config_from_dict
+    from solver.simulation import Simulation
+    from solver.driver import run
+
+    dt = 5e-4
+    cfg = config_from_dict({
+        "tank": {"shape": "box", "length": 0.3, "width": 0.15, "height": 0.2, "fill": 0.4},
+        "excitation": {"amplitude": 0.01, "frequency": 1.5, "axis": "surge", "phase": 0.7,
+                       "roll_amplitude": 0.05, "roll_frequency": 1.1, "pitch_amplitude": 0.03,
+                       "yaw_amplitude": 0.2, "yaw_frequency": 2.0, "rotation_centre": [0.02, -0.01, 0.05]},
+        "numerics": {"dimension": 3, "spacing": 0.015, "dt": dt, "t_end": steps * dt, "settle_time": 0.0},
+        "output": {"interval": 10 * dt}})
+    return run(Simulation(cfg, backend)).arrays()
+
+
+def test_rigid_motion_matches_numpy():
+    """Translation plus roll, pitch and yaw about an off-centre point (3D box): the CuPy backend gives
+    NumPy's tank-frame force, inertial-frame force, moment and tank angles."""
+    from solver.backend import make_backend
+
+    a = _motion_series(NumpyBackend())
+    b = _motion_series(make_backend("cupy"))
+    assert len(a["time"]) == len(b["time"]) > 5
+    for key in ("force", "force_inertial", "moment", "tank_angles"):
+        assert key in a and key in b, key
+        assert np.all(np.isfinite(b[key])), key
+        assert rel_err(b[key], a[key]) <= 1e-6, key
+
+
+def test_api_run_with_snapshots_on_cupy(tmp_path):
+    """sweepmps.run on the CuPy backend: a two-case 2D sweep, gathered, with ParaView snapshots written."""
+    import sweepmps
+
+    job = {"tank": {"shape": "box", "length": 0.3, "height": 0.2, "fill": 0.4},
+           "excitation": {"amplitude": 0.005, "frequency": [1.0, 1.5]},
+           "numerics": {"dimension": 2, "spacing": 0.02, "t_end": 0.1},
+           "output": {"interval": 0.01, "snapshot_interval": 0.05}}
+    ds = sweepmps.run(job, out=tmp_path / "run", backend="cupy")
+    assert ds.sizes["frequency"] == 2
+    assert all(str(s) == "ok" for s in ds["status"].values), ds["status"].values
+    assert all("cupy" in str(b) for b in ds["backend"].values)
+    xdmf = sorted((tmp_path / "run" / "snapshots").glob("*.xdmf"))
+    assert len(xdmf) == 2
+    assert "<Xdmf" in xdmf[0].read_text()
