@@ -64,6 +64,34 @@ identity m = sum_n m_n + m_frozen is exact for the discrete problem too
 optional modal damping ratio zeta replaces omega_n^2 - omega^2 by
 omega_n^2 - omega^2 + 2 i zeta omega_n omega (the amplitude is then |.|).
 
+Forced roll, modal superposition
+--------------------------------
+Roll theta(t) = theta_0 sin(omega t) about the tank-frame point (y_c, z_c) (positive from y towards
+z, the solver's convention).  In the inertial frame the wall moves with u = theta_t (-(z - z_c), y - y_c),
+a divergence-free field.  Total potential Phi = theta_t Omega + phi, with Omega the Stokes-Joukowski
+potential: lap Omega = 0, d Omega/dn = -(z - z_c) n_y + (y - y_c) n_z on the whole boundary (wall
+and mean free surface; compatible since the field is divergence-free), and d phi/dn = 0 on W.
+The free-surface condition Phi_tt + g Phi_z = 0 becomes on Gamma
+
+    phi_tt + g phi_z = -theta_ttt Omega - g theta_t (y - y_c),
+
+so with a_n = int_Gamma Omega psi_n ds (psi_n is orthogonal to constants on Gamma, so the constant
+left free in Omega drops out, and so does y_c):
+
+    q_n'' + omega_n^2 q_n = -(a_n theta_ttt + g c_n theta_t).
+
+The y-momentum per unit length is P/rho = theta_t I_y + sum_n lambda_n c_n q_n with
+I_y = int_Omega Omega_y dA = -|Omega| (z_G - z_c) (Green's identity with y: the rigid liquid's
+momentum; tests/test_linear.py checks it).  The force of the liquid on the tank in the inertial
+frame is -dP/dt; in the steady state
+
+    F_y(t) = rho L theta_0 omega^2 sin(omega t) [ I_y + sum_n lambda_n c_n (a_n omega^2 - g c_n) / (omega_n^2 - omega^2) ].
+
+Omega is linear in the centre: Omega = Omega_0 + z_c y - y_c z, so a_n = a_n^0 + z_c c_n and
+I_y = I_y^0 + z_c |Omega|, with Omega_0 the potential for the centre at the origin.  In the tank's
+frame the lateral force adds the weight's component: F'_y = F_y - M g theta (to first order).
+Limit omega -> 0: F_y -> 0 (a slowly tilted tank holds its liquid in hydrostatic rest).
+
 Checks (tests/test_linear.py): half-full circle lambda_1 R = 1.3557 (f_1 = 1.197 Hz at
 R = 0.235 m), a rectangle against omega^2 = g k tanh(k h), k = n pi / L.
 """
@@ -81,7 +109,7 @@ import scipy.sparse.linalg
 from solver.scenes import SCENES, CircularSegment, RectangularSection
 
 __all__ = ["TankParams", "Modes", "tank_params", "solve_modes", "natural_frequencies", "force_amplitude",
-           "rectangular_frequencies", "HALF_FULL_CIRCLE_LAMBDA_R"]
+           "roll_force_amplitude", "rectangular_frequencies", "HALF_FULL_CIRCLE_LAMBDA_R"]
 
 HALF_FULL_CIRCLE_LAMBDA_R = 1.3557   # omega_1^2 R / g of the half-full circle (literature value)
 DEFAULT_RESOLUTION = 24
@@ -159,6 +187,11 @@ class Modes:
     frozen_mass: float           # rho L int |grad chi|^2 [kg]
     resolution: int
     n_dofs: int
+    surface_coupling: np.ndarray = None   # c_n = int_Gamma y psi_n ds (M_s-orthonormal psi_n)
+    roll_coupling: np.ndarray = None      # a_n^0 = int_Gamma Omega_0 psi_n ds (roll about the origin)
+    roll_momentum: float = 0.0            # I_y^0 = int_Omega d Omega_0 / dy dA [m^3] (roll about the origin)
+    area: float = 0.0                     # |Omega_h| [m^2] (mesh)
+    centroid_z: float = 0.0               # z_G of the rest liquid [m] (mesh)
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -282,8 +315,22 @@ def _solve_cached(p: TankParams, resolution: int) -> Modes:
     frozen = p.density * L * float(np.asarray(bw)[I] @ chi)
 
     mesh_area = float(asm(LinearForm(lambda v, w: v), basis).sum())
+    centroid_z = float(asm(LinearForm(lambda v, w: v * w.x[1]), basis).sum()) / mesh_area
+
+    # Stokes-Joukowski potential of roll about the origin: int_boundary v (u . n) ds = int_Omega grad v . u dA
+    # for the divergence-free u = (-z, y); a pure Neumann problem, consistent, so one dof is pinned to 0
+    @LinearForm
+    def roll_flux(v, w):
+        return -w.x[1] * v.grad[0] + w.x[0] * v.grad[1]
+
+    br = np.asarray(asm(roll_flux, basis))
+    omega0 = np.zeros(basis.N)
+    omega0[1:] = scipy.sparse.linalg.splu(K[1:, 1:].tocsc()).solve(br[1:])
+    a0 = vec.T @ (MSS @ omega0[S])
+    i0 = float(np.asarray(bw) @ omega0)
     omega = np.sqrt(lam * p.gravity)
-    return Modes(p, omega, m_n, anti, p.density * L * mesh_area, p.density * L * area, frozen, resolution, basis.N)
+    return Modes(p, omega, m_n, anti, p.density * L * mesh_area, p.density * L * area, frozen, resolution, basis.N,
+                 surface_coupling=c, roll_coupling=a0, roll_momentum=i0, area=mesh_area, centroid_z=centroid_z)
 
 
 def solve_modes(cfg_or_params, resolution: int = DEFAULT_RESOLUTION) -> Modes:
@@ -320,6 +367,45 @@ def force_amplitude(params, frequency, amplitude, *, damping_ratio: float = 0.0,
     with np.errstate(divide="ignore", invalid="ignore"):
         total = m.exact_liquid_mass + (mn * ww ** 2 / denom).sum(axis=0)
         out = ww.ravel() ** 2 * float(amplitude) * np.abs(total)
+    out = np.where(np.isfinite(out), out, np.inf)
+    return float(out[0]) if f.ndim == 0 else out.reshape(f.shape)
+
+
+def roll_force_amplitude(params, frequency, amplitude, *, centre=None, frame: str = "inertial",
+                         damping_ratio: float = 0.0, resolution: int = DEFAULT_RESOLUTION, signed: bool = False):
+    """Linear steady amplitude [N] of the lateral (y) force of the liquid on the tank for the roll
+    theta = amplitude sin(2 pi f t) [rad] about ``centre`` = (y_c, z_c) in the tank frame [m]
+    (default: the scene's centre, as the solver's ``excitation.rotation_centre``).
+
+    F_y = rho L theta_0 omega^2 [I_y + sum_n lambda_n c_n (a_n omega^2 - g c_n) / (omega_n^2 - omega^2 + 2 i zeta omega_n omega)]
+    in the inertial frame (``frame="inertial"``: the solver's ``force_inertial``), minus M g theta_0 in
+    the tank's frame (``frame="tank"``: the solver's ``force``); see the module docstring.
+    ``signed=True`` (undamped only) returns the coefficient of sin(omega t), with its sign.
+    """
+    if frame not in ("inertial", "tank"):
+        raise ValueError(f"frame: 'inertial' or 'tank', got {frame!r}")
+    if signed and damping_ratio:
+        raise ValueError("signed=True needs damping_ratio = 0 (a damped response has a phase)")
+    p = tank_params(params)
+    m = solve_modes(p, resolution)
+    if centre is None:
+        centre = SCENES[p.shape](p, 2).centre
+    yc, zc = (float(x) for x in centre)
+    del yc   # drops out (see the module docstring)
+    lam = m.omega ** 2 / p.gravity
+    c = m.surface_coupling
+    a = m.roll_coupling + zc * c
+    i_y = m.roll_momentum + zc * m.area
+    f = np.asarray(frequency, float)
+    w = (2 * math.pi * f).reshape(1, -1)
+    wn = m.omega[:, None]
+    denom = wn ** 2 - w ** 2 + 2j * damping_ratio * wn * w
+    with np.errstate(divide="ignore", invalid="ignore"):
+        modal = ((lam * c)[:, None] * (a[:, None] * w ** 2 - p.gravity * c[:, None]) / denom).sum(axis=0)
+        coef = p.density * p.out_of_plane * float(amplitude) * w.ravel() ** 2 * (i_y + modal)
+    if frame == "tank":
+        coef = coef - m.exact_liquid_mass * p.gravity * float(amplitude)
+    out = coef.real if signed else np.abs(coef)
     out = np.where(np.isfinite(out), out, np.inf)
     return float(out[0]) if f.ndim == 0 else out.reshape(f.shape)
 

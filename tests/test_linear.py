@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analysis.linear import (HALF_FULL_CIRCLE_LAMBDA_R, TankParams, force_amplitude, natural_frequencies,
-                             rectangular_frequencies, solve_modes, tank_params)
+                             rectangular_frequencies, roll_force_amplitude, solve_modes, tank_params)
 
 CYL = TankParams()   # D = 0.47, L = 0.94, half full
 
@@ -73,3 +73,40 @@ def test_fill_dependence_and_config_input():
     assert f03 < f05 < f08
     with pytest.raises(ValueError):
         tank_params({"tank": {"shape": "dam_break"}})
+
+
+def test_roll_of_a_cylinder_about_its_axis_moves_no_liquid():
+    """A circular wall rolling about its own axis has no normal velocity: inviscid liquid stays at rest,
+    so the inertial-frame force vanishes at every frequency (the Stokes-Joukowski part and the modal sum
+    cancel), and the tank-frame force is the weight's component -M g theta."""
+    f = np.array([0.3, 0.9, 1.1, 1.5, 3.0])
+    theta = 0.05
+    m = solve_modes(CYL)
+    weight = m.exact_liquid_mass * 9.81
+    inertial = roll_force_amplitude(CYL, f, theta)
+    assert np.all(inertial < 1e-3 * weight * theta), inertial
+    tank = roll_force_amplitude(CYL, f, theta, frame="tank", signed=True)
+    np.testing.assert_allclose(tank, -weight * theta, rtol=1e-3)
+
+
+def test_roll_of_a_box_in_the_slow_limit_and_its_rigid_momentum():
+    """A box rolled slowly about (0, z_c): the liquid stays level in the inertial frame, so its centroid
+    moves by -(z_G - z_c) theta (the tank's rotation) - L^2 / (12 h) theta (the surface tilting in the tank):
+    F_y = -M y_G'' -> -M omega^2 theta_0 [(z_G - z_c) + L^2 / (12 h)] sin(omega t).  I_y is the rigid liquid's momentum."""
+    box = TankParams(shape="box", length=0.4, height=0.3, fill=0.5, width=1.0)
+    m = solve_modes(box)
+    h, zc = 0.15, 0.3 * 0.37
+    assert m.roll_momentum + zc * m.area == pytest.approx(-m.area * (h / 2 - zc), rel=1e-9)
+    f, theta = 0.01, 0.02
+    w2 = (2 * math.pi * f) ** 2
+    slow = -m.exact_liquid_mass * w2 * theta * ((h / 2 - zc) + 0.4 ** 2 / (12 * h))
+    assert roll_force_amplitude(box, f, theta, centre=(0.0, zc), signed=True) == pytest.approx(slow, rel=1e-3)
+    # the response is resonant at the first antisymmetric mode, linear in theta, and y_c drops out
+    f1 = rectangular_frequencies(0.4, h, n_modes=1)[0]
+    near = roll_force_amplitude(box, [0.9 * f1, 0.99 * f1], theta)
+    assert near[1] > 5 * near[0]
+    assert roll_force_amplitude(box, 0.7, 2 * theta) == pytest.approx(2 * roll_force_amplitude(box, 0.7, theta))
+    assert roll_force_amplitude(box, 0.7, theta, centre=(0.05, 0.15)) == pytest.approx(
+        roll_force_amplitude(box, 0.7, theta, centre=(0.0, 0.15)))
+    with pytest.raises(ValueError):
+        roll_force_amplitude(box, 0.7, theta, frame="ship")
