@@ -157,7 +157,7 @@ def test_small_roll_of_a_box_against_linear_theory():
     """A box (0.4 m x 0.3 m, half full, 2D) rolled 0.02 rad at 0.8 Hz (below f1 = 1.27 Hz) about the middle of
     its bottom, ramped over 3 periods: the lateral force on the tank, in the inertial frame and in the tank's,
     has linear theory's amplitude and sign (analysis.linear.roll_force_amplitude) within 5 %.  The liquid
-    rolled as a rigid body would give a third of the inertial-frame force.  (Measured -0.7 % and -0.4 % at
+    rolled as a rigid body would give a third of the inertial-frame force.  (Measured -0.9 % and -0.5 % at
     l0 = 0.01, +4.0 % and +1.5 % at l0 = 0.0125: docs/validation.md.)"""
     from analysis.linear import natural_frequencies, roll_force_amplitude, solve_modes
 
