@@ -74,11 +74,30 @@ def theory_main(args) -> int:
         print(f"  mode {k}: {f:8.4f} Hz  ({'antisymmetric, excited by sway' if a else 'symmetric, not excited'})")
     print(f"liquid mass {modes.exact_liquid_mass:.2f} kg; frozen (high-frequency) mass {modes.frozen_mass:.2f} kg; "
           f"first mode's effective mass {modes.effective_mass[modes.antisymmetric][0]:.2f} kg")
-    print(f"{'case':<28} {'f [Hz]':>8} {'A [m]':>8} {'linear |F| [N]':>15}")
+    rolls = any("roll_amplitude" in row for row in cases)
+
+    def amp(v, covered=True):
+        return f"{v:15.2f}" if v is not None else ("inf (resonance)" if covered else "n/a")
+
+    head = f"{'case':<28} {'f [Hz]':>8} {'A [m]':>8} {'sway |F| [N]':>15}"
+    if rolls:
+        head += f" {'roll f [Hz]':>11} {'roll [rad]':>10} {'roll |F| in. [N]':>16} {'roll |F| tank [N]':>17}"
+    print(head)
     for c, row in zip(job.cases, cases):
-        fa = row["linear_force_amplitude_n"]
-        print(f"{c.case_id:<28} {row['frequency']:8.4g} {row['amplitude']:8.4g} "
-              f"{(f'{fa:15.2f}' if fa is not None else 'inf (resonance)'):>15}")
+        e = c.config.excitation
+        sway = e.motion == "harmonic" and e.axis == "sway"
+        line = (f"{c.case_id:<28} {row['frequency']:8.4g} {row['amplitude']:8.4g} "
+                f"{amp(row['linear_force_amplitude_n'], sway):>15}")
+        if "roll_amplitude" in row:
+            line += (f" {row['roll_frequency']:11.4g} {row['roll_amplitude']:10.4g} "
+                     f"{amp(row['linear_roll_force_amplitude_inertial_n']):>16} "
+                     f"{amp(row['linear_roll_force_amplitude_tank_n']):>17}")
+        print(line)
+    if rolls:
+        print("roll: lateral force of the liquid on the tank, in the inertial frame (force_inertial) and the tank's "
+              "(force); sway and roll superpose with their phases")
+    if any(c.config.excitation.motion != "harmonic" or c.config.excitation.axis != "sway" for c in job.cases):
+        print("n/a: linear theory here covers sway and roll only (not surge, heave, pitch, yaw or a motion file)")
     if len({(c.config.tank, c.config.fluid) for c in job.cases}) > 1:
         print("note: the cases' tanks differ; the natural frequencies above are the first case's")
     return 0

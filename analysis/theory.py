@@ -5,7 +5,11 @@ which prints it as a table or, with ``--json``, :meth:`JobTheory.to_dict`) and
 ``sweepmps.theory()`` (which returns :meth:`JobTheory.to_dict`).  The natural
 frequencies are the first case's tank's (:func:`analysis.linear.natural_frequencies`);
 each case gets the steady amplitude of the linear sway force at its own frequency and
-amplitude (:func:`analysis.linear.force_amplitude`; None at a resonance).
+amplitude (:func:`analysis.linear.force_amplitude`; None at a resonance, and where the
+translation is not a sway or the motion comes from a file), and a rolling case also the
+roll's lateral force, in the inertial and the tank frame
+(:func:`analysis.linear.roll_force_amplitude`).  Sway and roll forces superpose with their
+phases; pitch and yaw are not covered (3D).
 """
 
 from __future__ import annotations
@@ -28,7 +32,8 @@ class JobTheory:
 
     job: Job
     natural_frequencies_hz: list      # the first case's tank, lowest first (symmetric modes included)
-    cases: list                       # per case: {frequency, amplitude, linear_force_amplitude_n (None: resonance)}
+    cases: list                       # per case: {frequency, amplitude, linear_force_amplitude_n (None: resonance
+                                      # or not a sway)[, roll_frequency, roll_amplitude, linear_roll_force_*_n]}
     section_modes: object             # analysis.linear.Modes of the first case's tank
     resolution: int
 
@@ -44,7 +49,7 @@ def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> Jo
     A job the theory cannot treat (no case, a tank shape or fill it does not cover)
     raises :class:`sweepfiles.jobfile.JobError` with a one-line message.
     """
-    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, solve_modes
+    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, roll_force_amplitude, solve_modes
 
     res = resolution or DEFAULT_RESOLUTION
     if not job.cases:
@@ -60,10 +65,20 @@ def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> Jo
     cases = []
     for c in job.cases:
         e = c.config.excitation
+        harmonic = e.motion == "harmonic"
         try:
-            fa = force_amplitude(c.config, e.frequency, e.amplitude, resolution=res)
+            fa = (force_amplitude(c.config, e.frequency, e.amplitude, resolution=res)
+                  if harmonic and e.axis == "sway" else None)
+            row = {"frequency": float(e.frequency), "amplitude": float(e.amplitude),
+                   "linear_force_amplitude_n": _num(fa)}
+            if harmonic and e.roll_amplitude:
+                fr = e.roll_frequency or e.frequency
+                centre = e.rotation_centre[-2:] if e.rotation_centre else None
+                row.update({"roll_frequency": float(fr), "roll_amplitude": float(e.roll_amplitude), **{
+                    f"linear_roll_force_amplitude_{frame}_n": _num(roll_force_amplitude(
+                        c.config, fr, e.roll_amplitude, centre=centre, frame=frame, resolution=res))
+                    for frame in ("inertial", "tank")}})
         except ValueError as exc:
             raise JobError(f"case {c.case_id}: {exc}") from None
-        cases.append({"frequency": float(e.frequency), "amplitude": float(e.amplitude),
-                      "linear_force_amplitude_n": _num(fa)})
+        cases.append(row)
     return JobTheory(job, [float(f) for f in freqs], cases, section, res)

@@ -33,3 +33,17 @@ def density_source(divergence, number_density, n0, density, dt, gamma):
 def divergence_source(divergence, number_density, n0, density, dt, gamma):
     """Velocity-divergence source only: <lap P> = rho/dt <div u*> (eq. 7 with gamma = 0)."""
     return -(density / dt * divergence)
+
+
+@register_source("ecs")
+def error_compensating_source(divergence, number_density, n0, density, dt, gamma):
+    """The mixed source with Khayyer & Gotoh's (2011) error-compensating weights:
+
+    <lap P>_i = (1 + |eps_i|) rho/dt <div u*>_i - (gamma + |dt <div u*>_i|) rho/dt^2 eps_i,
+    eps_i = (n*_i - n0)/n0: the density error is corrected in proportion to how fast it is changing
+    and the divergence in proportion to how large the density error already is.  Returns b = -rhs.
+    """
+    eps = (number_density - n0) / n0          # abs() below: NumPy and CuPy arrays alike
+    weight = gamma + abs(dt * divergence)
+    return -((1.0 + abs(eps)) * density / dt * divergence - weight * density / (dt * dt) * eps)
+

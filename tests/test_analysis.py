@@ -3,6 +3,7 @@
 import argparse
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -267,3 +268,21 @@ def test_analyze_user_mistakes(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "sweep.nc" in err[1]
     assert not (tmp_path / "analysis").exists()
+
+
+def test_theory_json_of_a_rolling_job(capsys):
+    """A rolling job's cases get the roll's linear lateral force (inertial and tank frame) beside the sway's."""
+    from analysis.cli import theory_main
+    from analysis.linear import roll_force_amplitude
+    from solver import config_from_dict
+
+    job = Path(__file__).resolve().parent.parent / "jobs" / "roll_box_2d.toml"
+    assert theory_main(_theory_args(job, "--json")) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [c["roll_frequency"] for c in out["cases"]] == [0.9, 1.0, 1.1]
+    cfg = config_from_dict({"tank": {"shape": "box", "length": 0.6, "height": 0.4, "fill": 0.3}})
+    for c in out["cases"]:
+        assert c["linear_force_amplitude_n"] == 0.0          # no translation
+        for frame in ("inertial", "tank"):
+            want = roll_force_amplitude(cfg, c["roll_frequency"], 0.05, frame=frame)
+            assert c[f"linear_roll_force_amplitude_{frame}_n"] == pytest.approx(want, rel=1e-12)

@@ -426,3 +426,22 @@ def test_numpy_backend_new_operators_match_the_pair_functions(dim):
                           ops.scatter_add(np, bj[wall], wb_l[wall] * v[bi[wall]], nw)]) * cl * keep
     _close(be.dirichlet_coupling(nb, keep, pf), ref)
     assert set(GRADIENT_MODELS) >= {"symmetric", "min_pressure", "corrected", "corrected_min_pressure"}
+
+
+def test_error_compensating_source_against_its_definition():
+    """The 'ecs' PPE source: (1 + |eps|) rho/dt div - (gamma + |dt div|) rho/dt^2 eps (b = -rhs); with no density
+    error it is the divergence source, with no divergence the mixed source's density term."""
+    from solver import ppe
+
+    rng = np.random.default_rng(7)
+    div, n0, rho, dt, gamma = rng.normal(0, 3.0, 200), 30.0, 1000.0, 5e-4, 0.01
+    n = n0 * (1 + rng.normal(0, 0.02, 200))
+    eps = (n - n0) / n0
+    ecs = ppe.PPE_SOURCES["ecs"]
+    want = -((1 + np.abs(eps)) * rho / dt * div - (gamma + np.abs(dt * div)) * rho / dt ** 2 * eps)
+    np.testing.assert_allclose(ecs(div, n, n0, rho, dt, gamma), want, rtol=1e-13)
+    np.testing.assert_allclose(ecs(div, np.full(200, n0), n0, rho, dt, gamma),
+                               ppe.PPE_SOURCES["divergence"](div, n, n0, rho, dt, gamma), rtol=1e-13)
+    zero = np.zeros(200)
+    np.testing.assert_allclose(ecs(zero, n, n0, rho, dt, gamma), ppe.PPE_SOURCES["mixed"](zero, n, n0, rho, dt, gamma),
+                               rtol=1e-13)
