@@ -192,6 +192,8 @@ class OutputConfig:
     interval: float = _f(0.01, "s", "Sampling interval of the time series (force, probes, energy...).", check=positive)
     snapshot_interval: float = _f(0.0, "s", "Particle snapshots (HDF5) every this many seconds (0: none).",
                                   check=non_negative)
+    snapshot_inertial: bool = _f(False, "-", "Snapshots also in the inertial frame: position_inertial and "
+                                 "velocity_inertial in the HDF5 file and a second XDMF file, <case_id>_inertial.xdmf.")
     checkpoint_interval: float = _f(0.0, "s", "Checkpoints (HDF5 particle state) every this many seconds (0: none).",
                                     check=non_negative)
     wall_force: str = _f("surface_integral", "-", "How the pressure force on the tank is read; see "

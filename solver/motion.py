@@ -228,3 +228,21 @@ def to_inertial(kin: Kinematics, vec, dim: int) -> np.ndarray:
     v = np.asarray(vec, float)
     r = kin.rotation[3 - dim:, 3 - dim:]
     return r @ v
+
+
+def inertial_points(kin: Kinematics, r, v, centre, dim: int):
+    """Tank-frame positions ``r`` (N, D) and velocities ``v`` (N, D; None: particles at rest in the tank) in the
+    inertial frame, which coincides with the tank frame at rest: X = c + d + R (r - c), V = d' + R (v + omega x (r - c)),
+    with c the centre of rotation (tank frame) and d its translation.  Host arrays, (N, D) each."""
+    r = np.asarray(r, float)
+    lo = 3 - dim
+    rot = kin.rotation[lo:, lo:]
+    arm = r - np.asarray(centre, float)
+    x = np.asarray(centre, float) + kin.displacement[lo:] + arm @ rot.T
+    om = kin.omega
+    arm3 = np.concatenate([np.zeros((len(arm), lo)), arm], axis=1)
+    rel = np.cross(np.broadcast_to(om, arm3.shape), arm3)[:, lo:]
+    if v is not None:
+        rel = rel + np.asarray(v, float)
+    return x, kin.velocity[lo:] + rel @ rot.T
+

@@ -365,21 +365,30 @@ class Simulation:
         self.nbrs = be.neighbour_list(be.asarray(s["neighbour_reference"]))
         self.settled = True   # a saved state is past the settling phase
 
-    def snapshot(self) -> dict:
+    def snapshot(self, inertial: bool = False) -> dict:
         """Host arrays of one particle snapshot: fluid and wall positions, velocities, pressure and type.
 
         Also the last step's number density n* of the fluid and wall rows (``number_density``, (nf + nw,))
         and the fluid particles' free-surface flags (``surface_fluid``, (nf,) bool): None before the first
-        step (the initial state of a run without settling).
+        step (the initial state of a run without settling).  ``inertial``: also ``position_inertial``,
+        ``velocity_inertial`` (fluid) and ``wall_position_inertial``, ``wall_velocity_inertial``
+        (:func:`solver.motion.inertial_points` at the current time).
         """
         be = self.backend
         n_star, surf = self.last.get("n_star"), self.last.get("surface_fluid")
-        return {"time": self.t, "position": be.to_host(self.pos), "velocity": be.to_host(self.vel),
-                "pressure": be.to_host(self.pressure[:self.nf]),
-                "wall_position": self.particles.positions[self.nf:self.nf + self.nw],
-                "wall_pressure": be.to_host(self.pressure[self.nf:]),
-                "number_density": None if n_star is None else be.to_host(n_star),
-                "surface_fluid": None if surf is None else be.to_host(surf)}
+        out = {"time": self.t, "position": be.to_host(self.pos), "velocity": be.to_host(self.vel),
+               "pressure": be.to_host(self.pressure[:self.nf]),
+               "wall_position": self.particles.positions[self.nf:self.nf + self.nw],
+               "wall_pressure": be.to_host(self.pressure[self.nf:]),
+               "number_density": None if n_star is None else be.to_host(n_star),
+               "surface_fluid": None if surf is None else be.to_host(surf)}
+        if inertial:
+            kin = self.kinematics(self.t)
+            out["position_inertial"], out["velocity_inertial"] = motion.inertial_points(
+                kin, out["position"], out["velocity"], self.rot_centre_h, self.dim)
+            out["wall_position_inertial"], out["wall_velocity_inertial"] = motion.inertial_points(
+                kin, out["wall_position"], None, self.rot_centre_h, self.dim)
+        return out
 
     # ------------------------------------------------------------------ samples
     def record(self, series: Series, means: dict, iters, res, dt):

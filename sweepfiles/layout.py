@@ -7,6 +7,7 @@
     DIR/checkpoints/<case_id>.h5   latest checkpoint of a running case (removed when it ends)
     DIR/snapshots/<case_id>.h5     particle snapshots (output.snapshot_interval > 0)
     DIR/snapshots/<case_id>.xdmf   their XDMF index (a time series for ParaView), beside the .h5 it points into
+    DIR/snapshots/<case_id>_inertial.xdmf   the same on the inertial-frame points (output.snapshot_inertial)
     DIR/sweep.nc                   everything gathered (``sweepmps gather DIR``, or at the end of a run)
     DIR/analysis/                  figures and report.md (``sweepmps analyze DIR``)
 
@@ -74,10 +75,11 @@ class ResultFolder:
     def snapshot_file(self, case_id: str) -> Path:
         return self.snapshots_dir / f"{case_id}{HDF5_SUFFIX}"
 
-    def snapshot_xdmf_file(self, case_id: str) -> Path:
+    def snapshot_xdmf_file(self, case_id: str, frame: str = "tank") -> Path:
         """The XDMF file of a case's snapshots: in the same folder as :meth:`snapshot_file` (it names
-        that file relative to itself, so the pair can be moved together)."""
-        return self.snapshots_dir / f"{case_id}{XDMF_SUFFIX}"
+        that file relative to itself, so the pair can be moved together); frame "inertial": the one on
+        the inertial-frame points, ``<case_id>_inertial.xdmf``."""
+        return self.snapshots_dir / f"{case_id}{'' if frame == 'tank' else '_' + frame}{XDMF_SUFFIX}"
 
     # ------------------------------------------------------------------------------ questions
     def has_job(self) -> bool:

@@ -15,10 +15,14 @@ in the tank's frame (the frame the solver works in: the walls never move)::
                                   -1: not known yet (before the first step)
         position_xyz    (n, 3)    2D only: position as 3D points, x = 0 in front (2D is the (y, z) plane)
         velocity_xyz    (n, 3)    2D only: velocity likewise
+        position_inertial (n, dim)  output.snapshot_inertial only: position in the inertial frame (which
+                                  coincides with the tank frame at rest; solver.motion.inertial_points) [m]
+        velocity_inertial (n, dim)  likewise, the velocity in the inertial frame (walls: the tank's) [m/s]
+        position_inertial_xyz, velocity_inertial_xyz   2D only, as *_xyz
     /particle_id        (n,) int32 0 .. n-1, the same rows in every snapshot of the file
     /                   attrs: types = "0: fluid, 1: wall", free_surface = "1: ..., 0: ..., -1: ..."
 
-``number_density``, ``free_surface``, the ``*_xyz`` datasets and ``/particle_id`` came
+``number_density``, ``free_surface``, the ``*_xyz`` and ``*_inertial`` datasets and ``/particle_id`` came
 later: every older reader still reads the newer files (it never looks at them), and
 :func:`read_snapshots` reads the older ones.
 
@@ -30,7 +34,9 @@ order, each a Polyvertex topology (``/particle_id``) on XYZ points (``position``
 type, free_surface and particle_id.  Every DataItem points into the HDF5 file
 (``<case_id>.h5:/<index>/<dataset>``, a path relative to the XDMF file), so nothing is copied.
 It is rewritten (temp file and rename) after each snapshot: a run that crashed still leaves
-one that opens, listing every snapshot the HDF5 file holds.
+one that opens, listing every snapshot the HDF5 file holds.  With ``output.snapshot_inertial`` a
+second one, ``snapshots/<case_id>_inertial.xdmf`` (``write_xdmf(..., frame="inertial")``), puts the
+same grids on the inertial-frame points and velocities: the tank moves in it.
 
 The sweep writes them (:func:`write_snapshot` from :meth:`solver.Simulation.snapshot`,
 then :func:`write_xdmf`); :mod:`analysis.figures` reads the HDF5 file (:func:`read_snapshots`).
@@ -110,6 +116,14 @@ def write_snapshot(path, index: int, snapshot: dict) -> None:
         if position.shape[1] < 3:
             g.create_dataset("position_xyz", data=_xyz(position))
             g.create_dataset("velocity_xyz", data=_xyz(velocity))
+        if s.get("position_inertial") is not None:
+            pos_i = np.concatenate([s["position_inertial"], s["wall_position_inertial"]])
+            vel_i = np.concatenate([s["velocity_inertial"], s["wall_velocity_inertial"]])
+            g.create_dataset("position_inertial", data=pos_i)
+            g.create_dataset("velocity_inertial", data=vel_i)
+            if pos_i.shape[1] < 3:
+                g.create_dataset("position_inertial_xyz", data=_xyz(pos_i))
+                g.create_dataset("velocity_inertial_xyz", data=_xyz(vel_i))
         if PARTICLE_ID not in h or h[PARTICLE_ID].shape != (n,):
             if PARTICLE_ID in h:
                 del h[PARTICLE_ID]
@@ -133,11 +147,15 @@ def _data_item(parent, ref: str, dset) -> None:
     item.text = f"{ref}:{dset.name}"
 
 
-def _grid(collection, ref: str, name: str, g, ids) -> bool:
+FRAMES = ("tank", "inertial")
+
+
+def _grid(collection, ref: str, name: str, g, ids, frame: str = "tank") -> bool:
     """Append the Uniform grid of snapshot group ``g`` to ``collection``; False (nothing added) for a group
-    that has no time, no 3D points or whose particles are not the rows of ``ids`` (an older layout)."""
-    geometry = next((g[k] for k in ("position", "position_xyz") if k in g and g[k].ndim == 2 and g[k].shape[1] == 3),
-                    None)
+    that has no time, no 3D points (in ``frame``) or whose particles are not the rows of ``ids`` (an older layout)."""
+    sfx = "" if frame == "tank" else "_inertial"
+    geometry = next((g[k] for k in (f"position{sfx}", f"position{sfx}_xyz")
+                     if k in g and g[k].ndim == 2 and g[k].shape[1] == 3), None)
     t = float(g.attrs.get("time", np.nan))
     if geometry is None or ids is None or geometry.shape[0] != ids.shape[0] or "type" not in g or not math.isfinite(t):
         return False
@@ -148,31 +166,35 @@ def _grid(collection, ref: str, name: str, g, ids) -> bool:
     _data_item(topo, ref, ids)
     _data_item(ET.SubElement(grid, "Geometry", GeometryType="XYZ"), ref, geometry)
     for key, kind in XDMF_ARRAYS:
-        d = g.get(key)
+        d = g.get(f"{key}{sfx}") if kind == "Vector" else g.get(key)
         if kind == "Vector" and d is not None and d.shape[1:] != (3,):
-            d = g.get(f"{key}_xyz")          # 2D: the padded copy
+            d = g.get(f"{key}{sfx}_xyz")     # 2D: the padded copy
         if d is not None and d.shape[0] == n:
             _data_item(ET.SubElement(grid, "Attribute", Name=key, AttributeType=kind, Center="Node"), ref, d)
     _data_item(ET.SubElement(grid, "Attribute", Name=PARTICLE_ID, AttributeType="Scalar", Center="Node"), ref, ids)
     return True
 
 
-def write_xdmf(h5_path, xdmf_path) -> int:
+def write_xdmf(h5_path, xdmf_path, frame: str = "tank") -> int:
     """(Re)write the XDMF file of the snapshot file ``h5_path`` at ``xdmf_path``, atomically; returns the
     number of time steps in it.
 
     Every snapshot group of the current layout becomes one Uniform grid of the Temporal collection, in
-    time order (groups of an older layout are left out).  The DataItems name ``h5_path`` relative to the
-    XDMF file's folder.
+    time order (groups of an older layout, or without the ``frame``'s points, are left out).  The
+    DataItems name ``h5_path`` relative to the XDMF file's folder.  ``frame``: "tank" (``position``,
+    ``velocity``) or "inertial" (``position_inertial``, ``velocity_inertial``).
     """
     import h5py
+
+    if frame not in FRAMES:
+        raise ValueError(f"frame: one of {', '.join(FRAMES)}, got {frame!r}")
 
     h5_path, xdmf_path = Path(h5_path), Path(xdmf_path)
     ref = Path(os.path.relpath(h5_path, xdmf_path.parent)).as_posix()
     root = ET.Element("Xdmf", Version="3.0")
     domain = ET.SubElement(root, "Domain")
     ET.SubElement(domain, "Information", Name="sweepmps",
-                  Value="particle snapshots in the tank's frame (2D: the (y, z) plane, x = 0); "
+                  Value=f"particle snapshots in the {frame}'s frame (2D: the (y, z) plane, x = 0); "
                         f"type {TYPES}; free_surface {FREE_SURFACE}")
     collection = ET.SubElement(domain, "Grid", Name="snapshots", GridType="Collection", CollectionType="Temporal")
     count = 0
@@ -182,7 +204,7 @@ def write_xdmf(h5_path, xdmf_path) -> int:
         groups = [(float(g.attrs.get("time", np.nan)), name, g) for name, g in h.items() if isinstance(g, h5py.Group)]
         groups.sort(key=lambda x: (not math.isfinite(x[0]), x[0], x[1]))
         for _, name, g in groups:
-            count += _grid(collection, ref, name, g, ids)
+            count += _grid(collection, ref, name, g, ids, frame)
     ET.indent(root)
     tmp = xdmf_path.with_name(f".{xdmf_path.name}.tmp{os.getpid()}")
     try:

@@ -91,7 +91,8 @@ def run_case(case, folder: OutputFolder, backend_name: str, device, costs: dict,
             folder.write_checkpoint(case, sim_.state(), s.columns, wall_before + time.perf_counter() - t0)
 
         def on_snapshot(sim_, s):
-            folder.write_snapshot(cid, int(round(sim_.t / cfg.output.snapshot_interval)), sim_.snapshot())
+            folder.write_snapshot(cid, int(round(sim_.t / cfg.output.snapshot_interval)),
+                                  sim_.snapshot(inertial=cfg.output.snapshot_inertial))
 
         n = cfg.numerics
         rc = cfg.run

@@ -191,10 +191,13 @@ class OutputFolder(ResultFolder):
         self.snapshots_dir.mkdir(exist_ok=True)
         snapshots.write_snapshot(self.snapshot_file(case_id), index, snapshot)
         snapshots.write_xdmf(self.snapshot_file(case_id), self.snapshot_xdmf_file(case_id))
+        if snapshot.get("position_inertial") is not None:
+            snapshots.write_xdmf(self.snapshot_file(case_id), self.snapshot_xdmf_file(case_id, "inertial"), "inertial")
 
     def remove_snapshots(self, case_id: str) -> None:
         """Delete the case's snapshot file and its XDMF file, if any (a case that starts over writes new ones)."""
-        for path in (self.snapshot_xdmf_file(case_id), self.snapshot_file(case_id)):
+        for path in (self.snapshot_xdmf_file(case_id), self.snapshot_xdmf_file(case_id, "inertial"),
+                     self.snapshot_file(case_id)):
             if path.exists():
                 path.unlink()
 

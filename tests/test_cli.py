@@ -282,3 +282,49 @@ def test_cupy_backend_without_gpu_is_a_usage_error(run_cli, tmp_path):
     r = run_cli("run", TINY, "--out", out, "--backend", "cupy")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "cupy" in r.stderr
     assert "Traceback" not in r.stderr and not out.exists()
+
+
+def test_snapshots_in_the_inertial_frame(run_cli, tmp_path):
+    """output.snapshot_inertial: a rolling and swaying box's snapshots also hold the inertial-frame points,
+    where the walls move rigidly (X = c + d + R (r - c), V = d' + R (omega x (r - c))), and a second XDMF
+    file puts the grids on them; the tank-frame file is unchanged."""
+    import h5py
+    import meshio
+
+    from solver import config_from_dict
+    from solver.motion import make_motion
+
+    out = tmp_path / "inertial"
+    sets = ["tank.shape=box", "tank.length=0.3", "tank.height=0.2", "tank.fill=0.4", "numerics.spacing=0.02",
+            "excitation.frequency=[1.5]", "excitation.amplitude=0.01", "excitation.roll_amplitude=0.1",
+            "excitation.rotation_centre=[0.02, 0.05]", "numerics.t_end=0.2", "output.snapshot_interval=0.1",
+            "output.snapshot_inertial=true"]
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", *[a for s in sets for a in ("--set", s)])
+    assert r.returncode == 0, r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    cid = str(ds["case_id"].values[0])
+    nf = int(ds["n_fluid"].values[0])
+    tank_x, inertial_x = out / "snapshots" / f"{cid}.xdmf", out / "snapshots" / f"{cid}_inertial.xdmf"
+    assert tank_x.is_file() and inertial_x.is_file()
+    motion = make_motion(config_from_dict({"excitation": {"frequency": 1.5, "amplitude": 0.01,
+                                                          "roll_amplitude": 0.1}}).excitation)
+    c = np.array([0.02, 0.05])
+    with h5py.File(out / "snapshots" / f"{cid}.h5") as h, meshio.xdmf.TimeSeriesReader(inertial_x) as reader:
+        assert reader.num_steps == 3
+        for k, name in enumerate(["000000", "000001", "000002"]):
+            g = h[name]
+            kin = motion.at(float(g.attrs["time"]))
+            rot = kin.rotation[1:, 1:]
+            walls = g["position"][nf:]
+            want_x = c + kin.displacement[1:] + (walls - c) @ rot.T
+            arm = walls - c
+            want_v = kin.velocity[1:] + np.stack([-kin.omega[0] * arm[:, 1], kin.omega[0] * arm[:, 0]], 1) @ rot.T
+            np.testing.assert_allclose(g["position_inertial"][nf:], want_x, atol=1e-12)
+            np.testing.assert_allclose(g["velocity_inertial"][nf:], want_v, atol=1e-12)
+            reader.mesh_grid = reader.collection[k]
+            points, _ = reader.read_points_cells()
+            _, point_data, _ = reader.read_data(k)
+            np.testing.assert_array_equal(points[:, 1:], g["position_inertial"][()])
+            np.testing.assert_array_equal(point_data["velocity"][:, 1:], g["velocity_inertial"][()])
+            if k == 2:   # the tank has moved in the inertial frame
+                assert np.abs(points[nf:, 1:] - g["position"][nf:]).max() > 1e-3
