@@ -328,11 +328,11 @@ def test_api_run_with_snapshots_on_cupy(tmp_path):
     job = {"tank": {"shape": "box", "length": 0.3, "height": 0.2, "fill": 0.4},
            "excitation": {"amplitude": 0.005, "frequency": [1.0, 1.5]},
            "numerics": {"dimension": 2, "spacing": 0.02, "t_end": 0.1},
-           "output": {"interval": 0.01, "snapshot_interval": 0.05}}
+           "output": {"interval": 0.01, "snapshot_interval": 0.05, "snapshot_inertial": True}}
     ds = sweepmps.run(job, out=tmp_path / "run", backend="cupy")
     assert ds.sizes["frequency"] == 2
     assert all(str(s) == "ok" for s in ds["status"].values), ds["status"].values
     assert all("cupy" in str(b) for b in ds["backend"].values)
     xdmf = sorted((tmp_path / "run" / "snapshots").glob("*.xdmf"))
-    assert len(xdmf) == 2
+    assert len(xdmf) == 4 and sum(p.name.endswith("_inertial.xdmf") for p in xdmf) == 2
     assert "<Xdmf" in xdmf[0].read_text()
