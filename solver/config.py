@@ -151,6 +151,9 @@ class NumericsConfig:
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
+    surface_share_max: float = _f(0.0, "-", "A fluid particle whose free-surface neighbours carry more than this share "
+                                  "of its PPE row's diagonal becomes a free-surface particle too (thin sheets and "
+                                  "splashes the detectors miss); 0: off.", check=closed_unit)
     gradient_model: str = _f("corrected_min_pressure", "-", "Pressure gradient; see solver.gradients.GRADIENT_MODELS "
                              "('symmetric' is eq. 4).")
     gradient_repulsion: float = _f(0.2, "-", "corrected_min_pressure: weight eps of the repulsive term, "

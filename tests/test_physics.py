@@ -280,3 +280,15 @@ def test_reference_case_is_unchanged():
     now = reference_series()
     for key in stored.files:
         np.testing.assert_array_equal(now[key], stored[key], err_msg=key)
+
+
+def test_surface_share_keeps_a_violent_case_stable():
+    """A = 45 mm at 1.2 Hz (three times the reference): with the default detectors a thin sheet's particle
+    that they miss gets a pressure spike and the case stops on the Courant limit at t = 3.59 s
+    (docs/accuracy.md); numerics.surface_share_max = 0.7 makes such rows free-surface rows and the case
+    runs on, with the liquid's weight still on the tank."""
+    sim, a = run_case(CYLINDER, excitation={"amplitude": 0.045, "frequency": 1.2},
+                      numerics={"spacing": 0.01, "dt": 5e-4, "t_end": 4.0, "surface_share_max": 0.7})
+    assert a["time"][-1] == pytest.approx(4.0) and np.all(np.isfinite(a["force"]))
+    share = -a["force_momentum"][a["time"] > 1.0, 2].mean() / (sim.liquid_mass * G)
+    assert share == pytest.approx(1.0, abs=0.05)
