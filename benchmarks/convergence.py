@@ -23,8 +23,12 @@ the particle mass from the exact volume in both).
 
   python -m benchmarks.convergence --quick [--old]   # ~8 min each on 2 cores
   python -m benchmarks.convergence [--old]           # l0 down to 0.005: ~1 h on 2 cores
+  python -m benchmarks.convergence --tilts           # f1 against the starting tilt: ~10 min on 2 cores
 
-Writes benchmarks/results/convergence-<new|old>[-quick].json and prints a markdown table.
+Writes benchmarks/results/convergence-<new|old>[-quick|-tilts].json and prints a markdown table.
+``--tilts``: the free decay from 0.025 / 0.05 / 0.1 rad at l0 = 0.01 (seed 12345), from 0.025 rad at
+0.007 and 0.005 and with seeds 1 and 2, and f1 extrapolated to zero tilt in tilt^2 through 0.025 and
+0.05 rad (the 0.05 rad rows of the ladder come from the full run's JSON, if there).
 """
 
 from __future__ import annotations
@@ -78,9 +82,9 @@ def _linear_f1(fill):
     return float(natural_frequencies({"tank": {**CYL, "fill": fill}}, 1, antisymmetric_only=True)[0])
 
 
-def decay(spacing, seed, fill, old, t_end):
+def decay(spacing, seed, fill, old, t_end, tilt=0.05):
     cfg = _cfg({**CYL, "fill": fill}, {"spacing": spacing, "dt": 0.05 * spacing, "t_end": t_end, "seed": seed},
-               {"initial_tilt": 0.05}, old)
+               {"initial_tilt": tilt}, old)
     yc = []
     sim, a, wall, err = _run(cfg, lambda s: yc.append(float(s.pos[:, 0].mean())))
     y = np.array(yc)
@@ -95,7 +99,7 @@ def decay(spacing, seed, fill, old, t_end):
         f1, zeta = float(p[2]), float(p[1])
     except Exception:   # noqa: BLE001 -- a failed fit is a result (nan)
         f1 = zeta = float("nan")
-    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "n_fluid": sim.nf, "f1_hz": f1,
+    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "n_fluid": sim.nf, "f1_hz": f1,
             "f1_linear_hz": f_lin, "f1_error": f1 / f_lin - 1, "damping_ratio": zeta, "wall_s": wall,
             "steps": sim.steps, "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
 
@@ -161,7 +165,7 @@ def summarise(rows):
     pct = lambda v: f"{100 * v:+.2f} %" if v is not None and math.isfinite(v) else "-"  # noqa: E731
     out = []
     ladder = sorted((r for r in rows if r["kind"] == "decay" and r["seed"] == 12345 and r["fill"] == 0.5
-                     and "f1_error" in r), key=lambda r: -r["spacing"])
+                     and r.get("tilt", 0.05) == 0.05 and "f1_error" in r), key=lambda r: -r["spacing"])
     out.append("| l0 [m] | fluid particles | f1 error | damping ratio | ms per step |")
     out.append("| --- | --- | --- | --- | --- |")
     for r in ladder:
@@ -169,7 +173,8 @@ def summarise(rows):
                    f"{r['ms_per_step']:.2f} |" + (f" stopped: {r['error'][:60]}" if r.get("error") else ""))
     order = fit_order([r["spacing"] for r in ladder], [r["f1_error"] for r in ladder])
     out.append(f"\nFitted order of |f1 error| in l0: {order:.2f}")
-    seeds = [r for r in rows if r["kind"] == "decay" and r["spacing"] == 0.01 and r["fill"] == 0.5 and "f1_error" in r]
+    seeds = [r for r in rows if r["kind"] == "decay" and r["spacing"] == 0.01 and r["fill"] == 0.5
+             and r.get("tilt", 0.05) == 0.05 and "f1_error" in r]
     if seeds:
         e = np.array([r["f1_error"] for r in seeds])
         damping = ", ".join(f"{100 * r['damping_ratio']:.2f} %" for r in seeds)
@@ -205,13 +210,41 @@ def summarise(rows):
     return "\n".join(out)
 
 
+def summarise_tilts(rows, ladder_rows=()):
+    """f1 error against the starting tilt, and its extrapolation to zero tilt in tilt^2."""
+    pct = lambda v: f"{100 * v:+.2f} %" if v is not None and math.isfinite(v) else "-"  # noqa: E731
+    rows = [r for r in list(rows) + list(ladder_rows) if r.get("kind") == "decay" and r.get("fill") == 0.5
+            and "f1_error" in r]
+    out = ["| l0 [m] | seed | tilt [rad] | f1 error | damping ratio |", "| --- | --- | --- | --- | --- |"]
+    seen = set()
+    for r in sorted(rows, key=lambda r: (-r["spacing"], r["seed"], r.get("tilt", 0.05))):
+        key = (r["spacing"], r["seed"], r.get("tilt", 0.05))
+        if key in seen:
+            continue
+        seen.add(key)
+        out.append(f"| {r['spacing']:g} | {r['seed']} | {r.get('tilt', 0.05):g} | {pct(r['f1_error'])} | "
+                   f"{100 * r['damping_ratio']:.2f} % |")
+    by = {(r["spacing"], r["seed"], r.get("tilt", 0.05)): r["f1_error"] for r in rows}
+    ext = []
+    for sp in sorted({k[0] for k in by}, reverse=True):
+        a, b = by.get((sp, 12345, 0.025)), by.get((sp, 12345, 0.05))
+        if a is not None and b is not None:
+            ext.append(f"l0 = {sp:g}: {pct((4 * a - b) / 3)}")
+    if ext:
+        out.append("\nf1 error extrapolated to zero tilt (in tilt^2, through 0.025 and 0.05 rad, seed 12345): " + "; ".join(ext))
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--old", action="store_true", help="the defaults before the accuracy work")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--tilts", action="store_true", help="f1 against the starting tilt (see above)")
     args = ap.parse_args(argv)
     old = args.old
+    if args.tilts:
+        return tilt_study(args.jobs, old)
     if args.quick:
         spacings, decay_end, forced_end, ref_spacings = [0.02, 0.015, 0.0125, 0.01], 8.0, 8.0, [0.02, 0.01]
     else:
@@ -238,6 +271,30 @@ def main(argv=None) -> int:
     path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(out, indent=1, default=float))
+    print("\n" + table + f"\n\nwrote {path}")
+    return 0
+
+
+def tilt_study(jobs: int, old: bool) -> int:
+    tasks = [("decay", {"spacing": 0.01, "seed": 12345, "fill": 0.5, "old": old, "t_end": 8.0, "tilt": t})
+             for t in (0.025, 0.05, 0.1)]
+    tasks += [("decay", {"spacing": s, "seed": 12345, "fill": 0.5, "old": old, "t_end": 8.0, "tilt": 0.025})
+              for s in (0.007, 0.005)]
+    tasks += [("decay", {"spacing": 0.01, "seed": k, "fill": 0.5, "old": old, "t_end": 8.0, "tilt": 0.025}) for k in (1, 2)]
+    tasks.sort(key=lambda t: t[1]["spacing"])
+    rows = []
+    with ProcessPoolExecutor(jobs) as pool:
+        for r in pool.map(one, tasks):
+            rows.append(r)
+            print(json.dumps(r, default=float), flush=True)
+    label = ("old" if old else "new") + "-tilts"
+    ladder_path = ROOT / "benchmarks" / "results" / f"convergence-{'old' if old else 'new'}.json"
+    ladder = json.loads(ladder_path.read_text())["rows"] if ladder_path.exists() else []
+    table = summarise_tilts(rows, ladder)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
+    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
+                                "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
     print("\n" + table + f"\n\nwrote {path}")
     return 0
 
