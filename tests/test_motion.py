@@ -158,7 +158,7 @@ def test_small_roll_of_a_box_against_linear_theory():
     its bottom, ramped over 3 periods: the lateral force on the tank, in the inertial frame and in the tank's,
     has linear theory's amplitude and sign (analysis.linear.roll_force_amplitude) within 5 %.  The liquid
     rolled as a rigid body would give a third of the inertial-frame force.  (Measured -0.9 % and -0.5 % at
-    l0 = 0.01, +4.0 % and +1.5 % at l0 = 0.0125: docs/validation.md.)"""
+    l0 = 0.01, +2.4 % and +0.8 % at l0 = 0.0125: docs/validation.md, benchmarks/roll.py.)"""
     from analysis.linear import natural_frequencies, roll_force_amplitude, solve_modes
 
     box = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
