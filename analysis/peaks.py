@@ -254,13 +254,14 @@ def period_peaks(time, force_y, frequency, skip_periods=3, cutoff_factor=4.0, to
     return st
 
 
-def harmonic_amplitude(time, signal, frequency, free_frequency, *, t_start=0.0, search=0.05):
-    """Amplitude of the ``frequency`` [Hz] component of a forced response with a free oscillation beside it.
+def harmonic_components(time, signal, frequency, free_frequency, *, t_start=0.0, search=0.05):
+    """(a, b) of the ``frequency`` [Hz] component a sin(wt) + b cos(wt) of a forced response with a free
+    oscillation beside it.
 
     A weakly damped tank keeps ringing at its own natural frequency after the start, so a single
     sine fit at the forcing frequency is biased.  Least squares on
     [sin wt, cos wt, sin w1 t, cos w1 t, 1] over t >= ``t_start``, with w1 searched within
-    +-``search`` of 2 pi ``free_frequency`` (41 values); returns the forced amplitude (units of signal).
+    +-``search`` of 2 pi ``free_frequency`` (41 values); the sign of a says the phase against sin(wt).
     """
     t, x = np.asarray(time, float), np.asarray(signal, float)
     m = (t >= t_start) & np.isfinite(x)
@@ -273,4 +274,11 @@ def harmonic_amplitude(time, signal, frequency, free_frequency, *, t_start=0.0, 
         r = float(np.sum((basis @ coef - x) ** 2))
         if best is None or r < best[0]:
             best = (r, coef)
-    return float(np.hypot(best[1][0], best[1][1]))
+    return float(best[1][0]), float(best[1][1])
+
+
+def harmonic_amplitude(time, signal, frequency, free_frequency, *, t_start=0.0, search=0.05):
+    """Amplitude of the ``frequency`` [Hz] component of a forced response with a free oscillation beside it
+    (units of signal): the modulus of :func:`harmonic_components`."""
+    a, b = harmonic_components(time, signal, frequency, free_frequency, t_start=t_start, search=search)
+    return float(np.hypot(a, b))

@@ -36,22 +36,9 @@ THETA = 0.02
 CENTRES = {"bottom": (0.0, 0.0), "surface": (0.0, 0.15)}
 
 
-def sine_fit(t, x, f, f1, t_start):
-    """(sin, cos) coefficients at frequency f, with a free oscillation searched within 5 % of f1 beside them."""
-    m = t >= t_start
-    t, x = t[m], x[m]
-    w, best = 2 * math.pi * f, None
-    for w1 in 2 * math.pi * f1 * np.linspace(0.95, 1.05, 41):
-        basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.sin(w1 * t), np.cos(w1 * t), np.ones_like(t)])
-        coef = np.linalg.lstsq(basis, x, rcond=None)[0]
-        r = float(np.sum((basis @ coef - x) ** 2))
-        if best is None or r < best[0]:
-            best = (r, coef)
-    return float(best[1][0]), float(best[1][1])
-
-
 def one(task):
     from analysis.linear import natural_frequencies, roll_force_amplitude
+    from analysis.peaks import harmonic_components
     from solver import Simulation, config_from_dict, make_backend, run
 
     centre_name, f, spacing = task
@@ -67,7 +54,7 @@ def one(task):
     row = {"centre": centre_name, "rotation_centre": centre, "frequency": f, "spacing": spacing, "theta": THETA,
            "wall_s": time.perf_counter() - t0}
     for key, frame in (("force_inertial", "inertial"), ("force", "tank")):
-        s, c = sine_fit(a["time"], a[key][:, 1], f, f1, 3 / f + 1)
+        s, c = harmonic_components(a["time"], a[key][:, 1], f, f1, t_start=3 / f + 1)
         theory = roll_force_amplitude({"tank": BOX}, f, THETA, centre=centre, frame=frame, signed=True)
         row[frame] = {"sin_n": s, "cos_n": c, "theory_n": theory, "error": s / theory - 1}
     return row

@@ -139,20 +139,6 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     assert p[0] == pytest.approx(1000.0 * G * (z_c - probe_z), rel=0.02)
 
 
-def _sine_fit(t, x, f, f1, t_start):
-    """Coefficients of sin(2 pi f t) and cos(2 pi f t) in a forced response with a free oscillation near f1."""
-    m = t >= t_start
-    t, x = t[m], x[m]
-    w, best = 2 * math.pi * f, None
-    for w1 in 2 * math.pi * f1 * np.linspace(0.95, 1.05, 41):
-        basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.sin(w1 * t), np.cos(w1 * t), np.ones_like(t)])
-        coef = np.linalg.lstsq(basis, x, rcond=None)[0]
-        r = float(np.sum((basis @ coef - x) ** 2))
-        if best is None or r < best[0]:
-            best = (r, coef)
-    return best[1][0], best[1][1]
-
-
 def test_small_roll_of_a_box_against_linear_theory():
     """A box (0.4 m x 0.3 m, half full, 2D) rolled 0.02 rad at 0.8 Hz (below f1 = 1.27 Hz) about the middle of
     its bottom, ramped over 3 periods: the lateral force on the tank, in the inertial frame and in the tank's,
@@ -160,6 +146,7 @@ def test_small_roll_of_a_box_against_linear_theory():
     rolled as a rigid body would give a third of the inertial-frame force.  (Measured -0.9 % and -0.5 % at
     l0 = 0.01, +2.4 % and +0.8 % at l0 = 0.0125: docs/validation.md, benchmarks/roll.py.)"""
     from analysis.linear import natural_frequencies, roll_force_amplitude, solve_modes
+    from analysis.peaks import harmonic_components
 
     box = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
     f, theta, centre = 0.8, 0.02, [0.0, 0.0]
@@ -174,7 +161,7 @@ def test_small_roll_of_a_box_against_linear_theory():
     rigid = -modes.exact_liquid_mass * (2 * math.pi * f) ** 2 * theta * modes.centroid_z
     for key, frame in (("force_inertial", "inertial"), ("force", "tank")):
         theory = roll_force_amplitude({"tank": box}, f, theta, centre=centre, frame=frame, signed=True)
-        s, c = _sine_fit(a["time"], a[key][:, 1], f, f1, t_start=3 / f + 1)
+        s, c = harmonic_components(a["time"], a[key][:, 1], f, f1, t_start=3 / f + 1)
         assert abs(c) < 0.1 * abs(s), f"{key}: out of phase ({s:.3f} sin + {c:.3f} cos)"
         assert s == pytest.approx(theory, rel=0.05), f"{key}: {s:.3f} N against {theory:.3f} N"
         if frame == "inertial":
