@@ -245,4 +245,3 @@ def inertial_points(kin: Kinematics, r, v, centre, dim: int):
     if v is not None:
         rel = rel + np.asarray(v, float)
     return x, kin.velocity[lo:] + rel @ rot.T
-

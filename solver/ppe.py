@@ -46,4 +46,3 @@ def error_compensating_source(divergence, number_density, n0, density, dt, gamma
     eps = (number_density - n0) / n0          # abs() below: NumPy and CuPy arrays alike
     weight = gamma + abs(dt * divergence)
     return -((1.0 + abs(eps)) * density / dt * divergence - weight * density / (dt * dt) * eps)
-

@@ -257,14 +257,13 @@ class Simulation:
                 # wall rows: sum_j W_ij (P_w - P_j) = rho b . sum_j W_ij (r_w - r_j), the normal momentum balance
                 # at a wall at rest, instead of a zero normal gradient
                 b[nf:] += (self.rho * be.laplacian_coefficient()) * motion.project(xp, be.wall_moment(nb), body_w) * keep[nf:]
-            p_surface = None
             if p_surface_all is not None:
                 p_surface = p_surface_all * surf_f
                 b = b + be.dirichlet_coupling(nb, keep, p_surface)
                 b[:nf] += p_surface     # identity rows: P = the surface value
-            return b, p_surface
+            return b
 
-        b, p_surface = assemble(keep, surf_f)
+        b = assemble(keep, surf_f)
         a, diag = be.ppe_matrix(nb, keep)
         if n.surface_share_max > 0:
             # rows held mostly by Dirichlet neighbours (a thin sheet, a splash) join the free surface
@@ -273,7 +272,7 @@ class Simulation:
             if bool(extra.any()):
                 surf_f = surf_f | extra
                 keep = ~xp.concatenate([surf_f, surf_w])
-                b, p_surface = assemble(keep, surf_f)
+                b = assemble(keep, surf_f)
                 a, diag = be.ppe_matrix(nb, keep)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
         p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body_d)

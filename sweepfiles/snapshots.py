@@ -194,7 +194,7 @@ def write_xdmf(h5_path, xdmf_path, frame: str = "tank") -> int:
     root = ET.Element("Xdmf", Version="3.0")
     domain = ET.SubElement(root, "Domain")
     ET.SubElement(domain, "Information", Name="sweepmps",
-                  Value=f"particle snapshots in the {frame}'s frame (2D: the (y, z) plane, x = 0); "
+                  Value=f"particle snapshots in the {frame} frame (2D: the (y, z) plane, x = 0); "
                         f"type {TYPES}; free_surface {FREE_SURFACE}")
     collection = ET.SubElement(domain, "Grid", Name="snapshots", GridType="Collection", CollectionType="Temporal")
     count = 0
