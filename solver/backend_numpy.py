@@ -306,14 +306,15 @@ class NumpyBackend:
         out_w = np.bincount(bj, wb * v.take(bi), minlength=nw)
         return c * np.concatenate([out_f, out_w]) * keep
 
-    def ppe_matrix(self, nb: Neighbours, keep):
+    def ppe_matrix(self, nb: Neighbours, keep, compressibility: float = 0.0):
         """The PPE matrix A = -<lap> (eq. 5) over fluid + wall unknowns, as CSR.
 
         Rows of particles not in ``keep`` (free surface, dry walls) become
         identity rows with zero off-diagonals, so A stays symmetric positive
         definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
         (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij,
-        c = 2D / (n0 lambda0).  Only non-zero entries are stored: each row holds
+        c = 2D / (n0 lambda0); kept fluid rows add ``compressibility`` to the
+        diagonal.  Only non-zero entries are stored: each row holds
         its diagonal, then its pairs in pair-list order (columns unsorted).
         """
         nf, nw, k = self.nf, self.nw, nb.n_fw
@@ -325,6 +326,8 @@ class NumpyBackend:
         keep = np.asarray(keep, bool)
         diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
         diag = np.where(keep, diag, 1.0)
+        if compressibility:
+            diag[:nf] += compressibility * keep[:nf]
         stored = np.flatnonzero(keep.take(i) & keep.take(j) & (w > 0.0))
         i, j, off = i.take(stored), j.take(stored), (-c) * w.take(stored)
         rows = np.concatenate([self._diag_index, i, j])

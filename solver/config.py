@@ -142,6 +142,9 @@ class NumericsConfig:
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
     gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7).",
                       check=closed_unit)
+    sound_speed: float = _f(0.0, "sqrt(g h)", "Artificial sound speed of the PPE, in units of sqrt(g h), h the still "
+                            "liquid's depth: the fluid rows solve (-lap + k) P = b + k P^n, k = 1/(c dt)^2, i.e. "
+                            "DP/Dt = -rho c^2 div u (0: incompressible, eq. 7 as written).", check=non_negative)
     surface_detector: str = _f("density_and_f_vector", "-",
                                "Free-surface detector; see solver.surface.SURFACE_DETECTORS.")
     surface_pressure: str = _f("half_cell", "-", "Pressure of the free-surface particles; see "

@@ -126,9 +126,11 @@ class Backend(Protocol):
     def laplacian_coefficient(self) -> float:
         """c = 2D / (n0 lambda0) of eq. 5 [1/m^2]."""
 
-    def ppe_matrix(self, nb, keep):
+    def ppe_matrix(self, nb, keep, compressibility: float = 0.0):
         """(A, diag): A = -<lap> of eq. 5 over fluid + wall rows (wall-wall pairs included), rows not in
-        ``keep`` (Nf + Nw,) identity rows with no off-diagonal entries (A symmetric positive definite)."""
+        ``keep`` (Nf + Nw,) identity rows with no off-diagonal entries (A symmetric positive definite);
+        ``compressibility`` k [1/m^2] is added to the diagonal of the kept fluid rows (the artificial
+        sound speed's 1/(c dt)^2)."""
 
     def dirichlet_coupling(self, nb, keep, p_fluid):
         """c sum_j W_ij P_j over the fixed fluid neighbours j (not in ``keep``) of each kept row, (Nf + Nw,)

@@ -95,6 +95,7 @@ class Simulation:
         self.surface_detector = surface.SURFACE_DETECTORS[n.surface_detector]
         self.need_f = surface.needs_f_vector(n.surface_detector)
         self.source = ppe.PPE_SOURCES[n.ppe_source]
+        self.sound_speed = n.sound_speed * math.sqrt(self.g * self.scene.fill_depth)   # [m/s], 0: incompressible
         self.boundary_model = boundary.BOUNDARY_MODELS[n.boundary_model]
         self.stabiliser = stabilisers.STABILISERS[n.stabiliser]
         self.motion = motion.make_motion(cfg.excitation)
@@ -251,8 +252,13 @@ class Simulation:
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface_all = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
 
+        # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
+        k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
+
         def assemble(keep, surf_f):
             b = self.source(div, n_star, n0, self.rho, dt, n.gamma) * keep
+            if k_c:
+                b[:nf] += k_c * self.pressure[:nf] * keep[:nf]
             if n.wall_rows == "hydrostatic":
                 # wall rows: sum_j W_ij (P_w - P_j) = rho b . sum_j W_ij (r_w - r_j), the normal momentum balance
                 # at a wall at rest, instead of a zero normal gradient
@@ -264,7 +270,7 @@ class Simulation:
             return b
 
         b = assemble(keep, surf_f)
-        a, diag = be.ppe_matrix(nb, keep)
+        a, diag = be.ppe_matrix(nb, keep, k_c)
         if n.surface_share_max > 0:
             # rows held mostly by Dirichlet neighbours (a thin sheet, a splash) join the free surface
             share = be.dirichlet_coupling(nb, keep, xp.ones(nf))[:nf] / diag[:nf]
@@ -273,7 +279,7 @@ class Simulation:
                 surf_f = surf_f | extra
                 keep = ~xp.concatenate([surf_f, surf_w])
                 b = assemble(keep, surf_f)
-                a, diag = be.ppe_matrix(nb, keep)
+                a, diag = be.ppe_matrix(nb, keep, k_c)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
         p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body_d)
         # 5. correction

@@ -196,6 +196,12 @@ def test_ppe_matrix_matches_numpy(dim):
     c = a_g.to_cupyx()
     v = rng.normal(size=m.shape[0])
     assert rel_err(cp.asnumpy(c @ cp.asarray(v)), a_r @ v) <= RTOL
+    # the artificial sound speed's diagonal term on the kept fluid rows
+    nb_r, nb_g = ref.neighbours(s.positions[:s.n_fluid]), gpu.neighbours(cp.asarray(s.positions[:s.n_fluid]))
+    ak_r, dk_r = ref.ppe_matrix(nb_r, keep, 3.7e4)
+    ak_g, dk_g = gpu.ppe_matrix(nb_g, cp.asarray(keep), 3.7e4)
+    assert rel_err(written(dk_g), dk_r) <= RTOL and np.abs(dk_r - d_r).max() > 0
+    assert abs(ak_g.to_scipy() - ak_r).max() <= RTOL * abs(ak_r).max()
 
 
 @pytest.mark.parametrize("path", ["fast", "cupyx"])
@@ -235,26 +241,26 @@ def test_constructor_cg_option():
     assert b.name == "cupy" and "#0" in b.device_name and b.check_every >= 1
 
 
-def _series(dim, spacing, backend, steps=200, precision="float64"):
+def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
     from solver.config import config_from_dict
     from solver.simulation import Simulation
     from solver.driver import run
 
     dt = 5e-4
     cfg = config_from_dict({"numerics": {"dimension": dim, "spacing": spacing, "dt": dt, "t_end": steps * dt,
-                                         "precision": precision},
+                                         "precision": precision, **numerics},
                             "excitation": {"amplitude": 0.03, "frequency": 1.2},
                             "output": {"interval": 10 * dt}})
     sim = Simulation(cfg, backend)
     return run(sim).arrays()
 
 
-@pytest.mark.parametrize("dim,spacing", [(2, 0.02), (3, 0.03)])
-def test_whole_case_matches_numpy(dim, spacing):
+@pytest.mark.parametrize("dim,spacing,numerics", [(2, 0.02, {}), (3, 0.03, {}), (2, 0.02, {"sound_speed": 60.0})])
+def test_whole_case_matches_numpy(dim, spacing, numerics):
     from solver.backend import make_backend
 
-    a = _series(dim, spacing, NumpyBackend())
-    b = _series(dim, spacing, make_backend("cupy"))
+    a = _series(dim, spacing, NumpyBackend(), **numerics)
+    b = _series(dim, spacing, make_backend("cupy"), **numerics)
     assert len(a["time"]) == len(b["time"])
     for key in ("force", "force_momentum"):
         assert rel_err(b[key], a[key]) <= 1e-6, key

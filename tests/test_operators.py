@@ -298,6 +298,13 @@ def test_numpy_ppe_matrix_matches_its_definition(dim):
     dense[:, ~keep] = 0.0
     dense[~keep, ~keep] = 1.0
     _close(a.toarray(), dense)
+    # the artificial sound speed's k = 1/(c dt)^2 on the kept fluid rows' diagonal only
+    k = 3.7e4
+    a_k, diag_k = be.ppe_matrix(be.neighbours(pos), keep, k)
+    shift = np.zeros(size)
+    shift[:nf] = k * keep[:nf]
+    _close(a_k.toarray(), dense + np.diag(shift))
+    _close(diag_k, np.diag(dense) + shift)
     _close(diag, np.diag(dense))
     assert np.all(a.data != 0), "only non-zero entries are stored"
 

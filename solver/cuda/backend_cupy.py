@@ -513,7 +513,7 @@ class CupyBackend:
                                d / s.n0["gradient"], out)
         return out
 
-    def ppe_matrix(self, nb: Neighbours, keep):
+    def ppe_matrix(self, nb: Neighbours, keep, compressibility: float = 0.0):
         s, nf, nw = self.s, self.nf, self.nw
         n = nf + nw
         c = 2.0 * self.dim / (s.n0["laplacian"] * s.lambda0["laplacian"])
@@ -527,6 +527,11 @@ class CupyBackend:
         val = self._out(cap, self.cg_dtype)
         diag = self._out(n, self.cg_dtype)
         self.k.ppe_fill(*args, row_ptr, col, val, diag)
+        if compressibility:
+            # each row's diagonal is its first entry (ppe_fill)
+            add = (compressibility * keep[:nf]).astype(self.cg_dtype)
+            val[row_ptr[:nf]] += add
+            diag[:nf] += add
         return PPEMatrix(row_ptr, col, val, n), diag
 
     def pcg(self, a, b, x0, diag, tol: float, maxiter: int):
