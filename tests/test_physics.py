@@ -292,3 +292,23 @@ def test_surface_share_keeps_a_violent_case_stable():
     assert a["time"][-1] == pytest.approx(4.0) and np.all(np.isfinite(a["force"]))
     share = -a["force_momentum"][a["time"] > 1.0, 2].mean() / (sim.liquid_mass * G)
     assert share == pytest.approx(1.0, abs=0.05)
+
+
+def test_sound_speed_keeps_the_hydrostatic_pressure():
+    """numerics.sound_speed adds k (P - P^n) to the fluid rows: at rest the term cancels, so the bottom
+    pressure stays rho g h (without the k P^n on the right the pressure would be screened far below it),
+    and the diagonal it adds makes the CG converge in fewer iterations."""
+    runs = {}
+    for c in (0.0, 60.0):
+        runs[c] = run_case(BOX, numerics={"spacing": 0.01, "t_end": 0.6, "sound_speed": c})
+    sim, a = runs[60.0]
+    late = a["time"] > 0.4
+    probe = sim.particles.positions[sim.backend.to_host(sim.probe_index)[0]]
+    expected = RHO * G * (sim.scene.z_fill - probe[:, -1].mean())
+    assert a["probe_pressure"][late, 0].mean() == pytest.approx(expected, rel=BOTTOM_PRESSURE_TOLERANCE)
+    assert -a["force"][late, 2].mean() == pytest.approx(sim.liquid_mass * G, rel=WALL_FORCE_TOLERANCE)
+    # and the same rest state as the incompressible PPE's (measured: 3e-5 apart; without k P^n: 1 %)
+    a0 = runs[0.0][1]
+    for key, k in (("probe_pressure", 0), ("force", 2)):
+        assert a[key][late, k].mean() == pytest.approx(a0[key][late, k].mean(), rel=1e-3), key
+    assert a["cg_iterations"].mean() < 0.85 * a0["cg_iterations"].mean()
