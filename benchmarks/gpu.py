@@ -488,9 +488,12 @@ def main(argv=None):
     ap.add_argument("--precision-steps", type=int, default=200)
     ap.add_argument("--cap", type=float, default=90.0, help="seconds per timed part")
     ap.add_argument("--out", default=os.environ.get("OUT", "."))
+    ap.add_argument("--numerics", default="{}", metavar="JSON",
+                    help='numerics overrides on top of --models, e.g. \'{"sound_speed": 60}\' (recorded in the JSON)')
     args = ap.parse_args(argv)
     if args.models == "old":
         MODELS["numerics"], MODELS["output"] = dict(OLD_MODELS[0]), dict(OLD_MODELS[1])
+    MODELS["numerics"].update(json.loads(args.numerics))
     if args.table:
         with open(args.table) as f:
             print(markdown(json.load(f)))
@@ -500,7 +503,8 @@ def main(argv=None):
     from solver.backend import make_backend
 
     be = make_backend("cupy")
-    res = {"card": card_slug(be.device_name), "models": args.models, "device_name": be.device_name, "commit": commit_id(),
+    res = {"card": card_slug(be.device_name), "models": args.models, "numerics_overrides": json.loads(args.numerics),
+           "device_name": be.device_name, "commit": commit_id(),
            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
            "host_cpu": cpu_model(), "host_cpus": os.cpu_count(),
            "omp_num_threads": os.environ.get("OMP_NUM_THREADS", "unset"),
