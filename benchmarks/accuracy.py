@@ -19,11 +19,11 @@ Runs the solver directly (no sweep framework):
 3. a least-squares convergence order of the f1 error against the spacing, and the
    cheapest settings (wall time per simulated second) reaching 5 % and 2 %.
 
-Writes benchmarks/results/accuracy-<host>.json and docs/accuracy-<host>.png
+Writes benchmarks/results/accuracy-<host>[-full].json and docs/accuracy-<host>[-full].png
 (log-log error against wall time).
 
   python -m benchmarks.accuracy --quick     # < 3 min on 2 cores
-  python -m benchmarks.accuracy             # full: spacings down to 0.005 m, ~1-2 h on 2 cores
+  python -m benchmarks.accuracy             # full: spacings down to 0.005 m, ~25 min on one core
 
 All runs use the solver's default hard wall (numerics.wall_clearance = 0; --wall-clearance
 overrides it).
@@ -38,6 +38,7 @@ import os
 import platform
 import re
 import socket
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -211,13 +212,16 @@ def main(argv=None) -> int:
         print(f"cheapest settings within {k} of f1: " + (f"l0 = {v['spacing']} m, dt = {v['dt']} s "
                                                         f"({v['wall_per_simulated_s']:.2f} s per simulated s)"
                                                         if v else "none of the runs"))
+    suffix = "" if args.quick else "-full"
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     result = {"benchmark": "accuracy", "mode": "quick" if args.quick else "full", "host": tag,
+              "commit": commit, "date": time.strftime("%Y-%m-%d"),
               "machine": platform.platform(), "cpu_count": os.cpu_count(), "backend": args.backend,
               "wall_clearance": args.wall_clearance, "f1_linear_hz": f_lin, "order_f1": order,
               "order_peak_force": order_peak, "recommend": recommend, "runs": rows}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    path = out / f"accuracy-{tag}.json"
+    path = out / f"accuracy-{tag}{suffix}.json"
     path.write_text(json.dumps(result, indent=1, default=float))
     print(f"wrote {path}")
     try:
@@ -243,7 +247,7 @@ def main(argv=None) -> int:
         ax.legend(fontsize=8)
         fig.tight_layout()
         Path(args.docs).mkdir(parents=True, exist_ok=True)
-        png = Path(args.docs) / f"accuracy-{tag}.png"
+        png = Path(args.docs) / f"accuracy-{tag}{suffix}.png"
         fig.savefig(png, dpi=110)
         print(f"wrote {png}")
     except Exception as exc:   # noqa: BLE001
