@@ -140,8 +140,12 @@ class NumericsConfig:
     re_laplacian: float = _f(2.1, "l0", "Effective radius of the Laplacian (eq. 5-6), PPE and viscosity.",
                              check=positive)
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
-    gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7).",
-                      check=closed_unit)
+    gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7), per step "
+                      "(used when density_relaxation_time = 0).", check=closed_unit)
+    density_relaxation_time: float = _f(0.0, "s", "Time scale of the number-density term: gamma = dt / this in every "
+                                        "step (at most 1), so that the density correction's rate, and with it the "
+                                        "liquid's stiffness, does not change with dt (0: gamma fixed per step, eq. 7 "
+                                        "as written).", check=non_negative)
     sound_speed: float = _f(0.0, "sqrt(g h)", "Artificial sound speed of the PPE, in units of sqrt(g h), h the still "
                             "liquid's depth: the fluid rows solve (-lap + k) P = b + k P^n, k = 1/(c dt)^2, i.e. "
                             "DP/Dt = -rho c^2 div u (0: incompressible, eq. 7 as written).", check=non_negative)

@@ -252,11 +252,14 @@ class Simulation:
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface_all = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
 
+        # the density term's weight: per step, or from a time scale (the same correction rate at any dt)
+        tau = n.density_relaxation_time
+        gamma = min(1.0, dt / tau) if tau > 0 else n.gamma
         # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
         k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
 
         def assemble(keep, surf_f):
-            b = self.source(div, n_star, n0, self.rho, dt, n.gamma) * keep
+            b = self.source(div, n_star, n0, self.rho, dt, gamma) * keep
             if k_c:
                 b[:nf] += k_c * self.pressure[:nf] * keep[:nf]
             if n.wall_rows == "hydrostatic":

@@ -312,3 +312,18 @@ def test_sound_speed_keeps_the_hydrostatic_pressure():
     for key, k in (("probe_pressure", 0), ("force", 2)):
         assert a[key][late, k].mean() == pytest.approx(a0[key][late, k].mean(), rel=1e-3), key
     assert a["cg_iterations"].mean() < 0.85 * a0["cg_iterations"].mean()
+
+
+def test_density_relaxation_time_sets_gamma_from_dt():
+    """numerics.density_relaxation_time tau makes the density term's weight gamma = dt / tau each step: at
+    dt = 5e-4 s and 2.5e-4 s with tau = 0.05 s the runs equal, bit for bit, those with gamma = 0.01 and 0.005."""
+    for dt, gamma in ((5e-4, 0.01), (2.5e-4, 0.005)):
+        common = {"spacing": 0.03, "dt": dt, "t_end": 40 * dt, "settle_time": 0.0}
+        _, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                        numerics={**common, "density_relaxation_time": 0.05, "gamma": 0.5})
+        _, b = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                        numerics={**common, "gamma": gamma})
+        np.testing.assert_array_equal(a["force"], b["force"])
+        _, c = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                        numerics={**common, "gamma": 2 * gamma})
+        assert not np.array_equal(a["force"], c["force"]), "gamma must matter in this case"
