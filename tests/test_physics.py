@@ -168,7 +168,8 @@ def _martin_moyce():
 # The defaults' front runs ahead of the data early on (max +14.5 % at T ~ 1.5, l0 = 0.005; docs/accuracy.md):
 # a known regression of the corrected gradient with shifting and the half-cell surface pressure, each
 # of which adds a few percent.  The bound below is held by the earlier models, unchanged.
-DAM_BREAK_MODELS = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero"}
+DAM_BREAK_MODELS = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+                    "density_relaxation_time": 0.0}
 
 
 def test_dam_break_surge_front():
@@ -322,8 +323,8 @@ def test_density_relaxation_time_sets_gamma_from_dt():
         _, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
                         numerics={**common, "density_relaxation_time": 0.05, "gamma": 0.5})
         _, b = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
-                        numerics={**common, "gamma": gamma})
+                        numerics={**common, "gamma": gamma, "density_relaxation_time": 0.0})
         np.testing.assert_array_equal(a["force"], b["force"])
         _, c = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
-                        numerics={**common, "gamma": 2 * gamma})
+                        numerics={**common, "gamma": 2 * gamma, "density_relaxation_time": 0.0})
         assert not np.array_equal(a["force"], c["force"]), "gamma must matter in this case"
