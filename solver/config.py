@@ -142,7 +142,7 @@ class NumericsConfig:
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
     gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7), per step "
                       "(used when density_relaxation_time = 0).", check=closed_unit)
-    density_relaxation_time: float = _f(0.05, "s", "Time scale of the number-density term: gamma = dt / this in every "
+    density_relaxation_time: float = _f(0.0, "s", "Time scale of the number-density term: gamma = dt / this in every "
                                         "step (at most 1), so that the density correction's rate, and with it the "
                                         "liquid's stiffness, does not change with dt (0: gamma fixed per step, eq. 7 "
                                         "as written).", check=non_negative)

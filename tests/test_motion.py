@@ -123,7 +123,7 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     axis, the liquid at rest in the tank at t = 0: its time-mean pressure on the bottom follows
     P = rho (omega^2 r^2 / 2 - g z) + C, with C from the liquid's volume (the paraboloid surface).
     The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02, and over
-    1-2 s alone one seed's mean fell 14 % low while others lay within 7 %."""
+    1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s."""
     w, t_end, r1, h0, a = 5.0, 3.0, 0.08, 0.1, 0.1
     f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
