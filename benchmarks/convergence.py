@@ -24,6 +24,7 @@ the particle mass from the exact volume in both).
   python -m benchmarks.convergence --quick [--old]   # ~8 min each on 2 cores
   python -m benchmarks.convergence [--old]           # l0 down to 0.005: ~1 h on 2 cores
   python -m benchmarks.convergence --tilts           # f1 against the starting tilt: ~10 min on 2 cores
+  python -m benchmarks.convergence --fine            # l0 = 0.0075 and 0.005 at dt = 5e-4 s: ~15 min on 2 cores
 
 Writes benchmarks/results/convergence-<new|old>[-quick|-tilts].json and prints a markdown table.
 ``--tilts``: the free decay from 0.025 / 0.05 / 0.1 rad at l0 = 0.01 (seed 12345), from 0.025 rad at
@@ -82,8 +83,9 @@ def _linear_f1(fill):
     return float(natural_frequencies({"tank": {**CYL, "fill": fill}}, 1, antisymmetric_only=True)[0])
 
 
-def decay(spacing, seed, fill, old, t_end, tilt=0.05):
-    cfg = _cfg({**CYL, "fill": fill}, {"spacing": spacing, "dt": 0.05 * spacing, "t_end": t_end, "seed": seed},
+def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None):
+    dt = 0.05 * spacing if dt is None else dt
+    cfg = _cfg({**CYL, "fill": fill}, {"spacing": spacing, "dt": dt, "t_end": t_end, "seed": seed},
                {"initial_tilt": tilt}, old)
     yc = []
     sim, a, wall, err = _run(cfg, lambda s: yc.append(float(s.pos[:, 0].mean())))
@@ -104,14 +106,14 @@ def decay(spacing, seed, fill, old, t_end, tilt=0.05):
             "steps": sim.steps, "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
 
 
-def rest(tank, old):
-    cfg = _cfg(tank, {"spacing": 0.01, "dt": 5e-4, "t_end": 1.0}, {}, old)
+def rest(tank, old, spacing=0.01):
+    cfg = _cfg(tank, {"spacing": spacing, "dt": 5e-4, "t_end": 1.0}, {}, old)
     sim, a, wall, err = _run(cfg)
     late = a["time"] > 0.6
     weight = 1000.0 * G * sim.scene.liquid_volume()
     probe = sim.particles.positions[np.asarray(sim.probe_index)[0]]
     p_ref = 1000.0 * G * (sim.scene.z_fill - probe[:, -1].mean())
-    return {"kind": "rest", "tank": tank["shape"], "mass_error": sim.liquid_mass / (1000.0 * sim.scene.liquid_volume()) - 1,
+    return {"kind": "rest", "tank": tank["shape"], "spacing": spacing, "mass_error": sim.liquid_mass / (1000.0 * sim.scene.liquid_volume()) - 1,
             "fz_wall_error": float(-a["force"][late, 2].mean() / weight - 1),
             "fz_momentum_error": float(-a["force_momentum"][late, 2].mean() / weight - 1),
             "fy_wall_over_weight": float(a["force"][late, 1].mean() / weight),
@@ -121,16 +123,16 @@ def rest(tank, old):
             "wall_s": wall, "error": err}
 
 
-def forced_small(frequency, old, t_end):
+def forced_small(frequency, old, t_end, spacing=0.01):
     from analysis.linear import force_amplitude
     amp = 0.005
-    cfg = _cfg(CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": t_end},
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": 5e-4, "t_end": t_end},
                {"amplitude": amp, "frequency": frequency, "ramp_periods": 3.0}, old)
     sim, a, wall, err = _run(cfg)
     from analysis.peaks import harmonic_amplitude
     measured = harmonic_amplitude(a["time"], a["force"][:, 1], frequency, _linear_f1(0.5), t_start=0.5 * t_end)
     theory = float(force_amplitude({"tank": CYL}, frequency, amp))
-    return {"kind": "forced_small", "frequency": frequency, "amplitude": amp, "force_amplitude_n": measured,
+    return {"kind": "forced_small", "spacing": spacing, "frequency": frequency, "amplitude": amp, "force_amplitude_n": measured,
             "linear_force_amplitude_n": theory, "force_error": measured / theory - 1, "wall_s": wall, "error": err}
 
 
@@ -241,10 +243,13 @@ def main(argv=None) -> int:
     ap.add_argument("--old", action="store_true", help="the defaults before the accuracy work")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--tilts", action="store_true", help="f1 against the starting tilt (see above)")
+    ap.add_argument("--fine", action="store_true", help="the l0 = 0.01 targets at 0.0075 and 0.005, dt = 5e-4 s")
     args = ap.parse_args(argv)
     old = args.old
     if args.tilts:
         return tilt_study(args.jobs, old)
+    if args.fine:
+        return fine_study(args.jobs, old)
     if args.quick:
         spacings, decay_end, forced_end, ref_spacings = [0.02, 0.015, 0.0125, 0.01], 8.0, 8.0, [0.02, 0.01]
     else:
@@ -271,6 +276,44 @@ def main(argv=None) -> int:
     path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(out, indent=1, default=float))
+    print("\n" + table + f"\n\nwrote {path}")
+    return 0
+
+
+def fine_study(jobs: int, old: bool) -> int:
+    """The targets that l0 = 0.01 misses or just meets, at l0 = 0.0075 and 0.005 with the reference step
+    dt = 5e-4 s (gamma acts per step, so the step is kept, not scaled with l0): free decay at fills 0.5
+    and 0.8, rest in the cylinder and the box, small forced sway at 1.5 Hz."""
+    tasks = []
+    for s in (0.0075, 0.005):
+        tasks += [("decay", {"spacing": s, "seed": 12345, "fill": f, "old": old, "t_end": 8.0, "dt": 5e-4}) for f in (0.5, 0.8)]
+        tasks += [("rest", {"tank": t, "old": old, "spacing": s}) for t in (CYL, BOX)]
+        tasks += [("forced_small", {"frequency": 1.5, "old": old, "t_end": 10.0, "spacing": s})]
+    tasks.sort(key=lambda t: t[1]["spacing"])
+    rows = []
+    with ProcessPoolExecutor(jobs) as pool:
+        for r in pool.map(one, tasks):
+            rows.append(r)
+            print(json.dumps(r, default=float), flush=True)
+    lines = ["| l0 [m] | f1 error, fill 0.5 | f1 error, fill 0.8 | rms speed at rest / sqrt(g h), cylinder / box | "
+             "Fz at rest (wall), cylinder / box | 1.5 Hz force against theory |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for s in sorted({r.get("spacing") for r in rows if r.get("spacing")}, reverse=True):
+        def get(kind, key, **match):
+            for r in rows:
+                if r.get("kind") == kind and r.get("spacing") == s and all(r.get(k) == v for k, v in match.items()):
+                    return r.get(key, float("nan"))
+            return float("nan")
+        lines.append(f"| {s:g} | {100 * get('decay', 'f1_error', fill=0.5):+.2f} % | {100 * get('decay', 'f1_error', fill=0.8):+.2f} % | "
+                     f"{get('rest', 'rms_speed_over_sqrt_gh', tank='horizontal_cylinder'):.4f} / {get('rest', 'rms_speed_over_sqrt_gh', tank='box'):.4f} | "
+                     f"{100 * get('rest', 'fz_wall_error', tank='horizontal_cylinder'):+.2f} / {100 * get('rest', 'fz_wall_error', tank='box'):+.2f} % | "
+                     f"{100 * get('forced_small', 'force_error'):+.1f} % |")
+    table = "\n".join(lines)
+    label = ("old" if old else "new") + "-fine"
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
+    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
+                                "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
     print("\n" + table + f"\n\nwrote {path}")
     return 0
 
