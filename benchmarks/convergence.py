@@ -237,6 +237,45 @@ def summarise_tilts(rows, ladder_rows=()):
     return "\n".join(out)
 
 
+def run_tasks(tasks, jobs: int, worker=None) -> list:
+    """Run tasks in a process pool through ``worker`` (default :func:`one`: (function name, kwargs)),
+    printing each row as it comes."""
+    rows = []
+    with ProcessPoolExecutor(jobs) as pool:
+        for r in pool.map(worker or one, tasks):
+            rows.append(r)
+            print(json.dumps(r, default=float), flush=True)
+    return rows
+
+
+def write_result(label: str, rows: list, table: str) -> int:
+    """benchmarks/results/convergence-<label>.json with commit and date; prints the table."""
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
+                                "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
+    print("\n" + table + f"\n\nwrote {path}")
+    return 0
+
+
+def summarise_fine(rows) -> str:
+    lines = ["| l0 [m] | f1 error, fill 0.5 | f1 error, fill 0.8 | rms speed at rest / sqrt(g h), cylinder / box | "
+             "Fz at rest (wall), cylinder / box | 1.5 Hz force against theory |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for s in sorted({r.get("spacing") for r in rows if r.get("spacing")}, reverse=True):
+        def get(kind, key, **match):
+            for r in rows:
+                if r.get("kind") == kind and r.get("spacing") == s and all(r.get(k) == v for k, v in match.items()):
+                    return r.get(key, float("nan"))
+            return float("nan")
+        lines.append(f"| {s:g} | {100 * get('decay', 'f1_error', fill=0.5):+.2f} % | {100 * get('decay', 'f1_error', fill=0.8):+.2f} % | "
+                     f"{get('rest', 'rms_speed_over_sqrt_gh', tank='horizontal_cylinder'):.4f} / {get('rest', 'rms_speed_over_sqrt_gh', tank='box'):.4f} | "
+                     f"{100 * get('rest', 'fz_wall_error', tank='horizontal_cylinder'):+.2f} / {100 * get('rest', 'fz_wall_error', tank='box'):+.2f} % | "
+                     f"{100 * get('forced_small', 'force_error'):+.1f} % |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
@@ -263,21 +302,8 @@ def main(argv=None) -> int:
     tasks += [("forced_reference", {"spacing": s, "seed": 12345, "old": old, "t_end": forced_end}) for s in ref_spacings]
     tasks += [("forced_reference", {"spacing": 0.01, "seed": k, "old": old, "t_end": forced_end}) for k in (1, 2)]
     tasks.sort(key=lambda t: t[1].get("spacing", 0.01))     # the longest first
-    rows = []
-    with ProcessPoolExecutor(args.jobs) as pool:
-        for r in pool.map(one, tasks):
-            rows.append(r)
-            print(json.dumps(r, default=float), flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    label = ("old" if old else "new") + ("-quick" if args.quick else "")
-    table = summarise(rows)
-    out = {"benchmark": "convergence", "label": label, "commit": commit, "date": time.strftime("%Y-%m-%d"),
-           "rows": rows, "table": table}
-    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
-    path.parent.mkdir(exist_ok=True)
-    path.write_text(json.dumps(out, indent=1, default=float))
-    print("\n" + table + f"\n\nwrote {path}")
-    return 0
+    rows = run_tasks(tasks, args.jobs)
+    return write_result(("old" if old else "new") + ("-quick" if args.quick else ""), rows, summarise(rows))
 
 
 def fine_study(jobs: int, old: bool) -> int:
@@ -290,32 +316,10 @@ def fine_study(jobs: int, old: bool) -> int:
         tasks += [("rest", {"tank": t, "old": old, "spacing": s}) for t in (CYL, BOX)]
         tasks += [("forced_small", {"frequency": 1.5, "old": old, "t_end": 10.0, "spacing": s})]
     tasks.sort(key=lambda t: t[1]["spacing"])
-    rows = []
-    with ProcessPoolExecutor(jobs) as pool:
-        for r in pool.map(one, tasks):
-            rows.append(r)
-            print(json.dumps(r, default=float), flush=True)
-    lines = ["| l0 [m] | f1 error, fill 0.5 | f1 error, fill 0.8 | rms speed at rest / sqrt(g h), cylinder / box | "
-             "Fz at rest (wall), cylinder / box | 1.5 Hz force against theory |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for s in sorted({r.get("spacing") for r in rows if r.get("spacing")}, reverse=True):
-        def get(kind, key, **match):
-            for r in rows:
-                if r.get("kind") == kind and r.get("spacing") == s and all(r.get(k) == v for k, v in match.items()):
-                    return r.get(key, float("nan"))
-            return float("nan")
-        lines.append(f"| {s:g} | {100 * get('decay', 'f1_error', fill=0.5):+.2f} % | {100 * get('decay', 'f1_error', fill=0.8):+.2f} % | "
-                     f"{get('rest', 'rms_speed_over_sqrt_gh', tank='horizontal_cylinder'):.4f} / {get('rest', 'rms_speed_over_sqrt_gh', tank='box'):.4f} | "
-                     f"{100 * get('rest', 'fz_wall_error', tank='horizontal_cylinder'):+.2f} / {100 * get('rest', 'fz_wall_error', tank='box'):+.2f} % | "
-                     f"{100 * get('forced_small', 'force_error'):+.1f} % |")
-    table = "\n".join(lines)
+    rows = run_tasks(tasks, jobs)
+    table = summarise_fine(rows)
     label = ("old" if old else "new") + "-fine"
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
-    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
-                                "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
-    print("\n" + table + f"\n\nwrote {path}")
-    return 0
+    return write_result(label, rows, table)
 
 
 def tilt_study(jobs: int, old: bool) -> int:
@@ -325,21 +329,12 @@ def tilt_study(jobs: int, old: bool) -> int:
               for s in (0.007, 0.005)]
     tasks += [("decay", {"spacing": 0.01, "seed": k, "fill": 0.5, "old": old, "t_end": 8.0, "tilt": 0.025}) for k in (1, 2)]
     tasks.sort(key=lambda t: t[1]["spacing"])
-    rows = []
-    with ProcessPoolExecutor(jobs) as pool:
-        for r in pool.map(one, tasks):
-            rows.append(r)
-            print(json.dumps(r, default=float), flush=True)
+    rows = run_tasks(tasks, jobs)
     label = ("old" if old else "new") + "-tilts"
     ladder_path = ROOT / "benchmarks" / "results" / f"convergence-{'old' if old else 'new'}.json"
     ladder = json.loads(ladder_path.read_text())["rows"] if ladder_path.exists() else []
     table = summarise_tilts(rows, ladder)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
-    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
-                                "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
-    print("\n" + table + f"\n\nwrote {path}")
-    return 0
+    return write_result(label, rows, table)
 
 
 if __name__ == "__main__":

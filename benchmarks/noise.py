@@ -22,11 +22,10 @@ import argparse
 import json
 import subprocess
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from benchmarks.convergence import CYL, ROOT, _cfg, _run, decay
+from benchmarks.convergence import CYL, ROOT, _cfg, _run, decay, run_tasks
 
 # name -> numerics overrides (sound_speed 65.87 sqrt(g h) is c = 100 m/s in the half-full cylinder)
 OPTIONS = {
@@ -105,11 +104,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     tasks = [("forced", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
     tasks += [("decay", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
-    rows = []
-    with ProcessPoolExecutor(args.jobs) as pool:
-        for r in pool.map(one, tasks):
-            rows.append(r)
-            print(json.dumps(r, default=float), flush=True)
+    rows = run_tasks(tasks, args.jobs, one)
     table = summarise(rows, args.options)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     path = ROOT / "benchmarks" / "results" / "noise-options.json"
