@@ -14,6 +14,13 @@ each option here is run with three seeds of the initial jitter, long enough for 
   python -m benchmarks.noise --options defaults ecs
 
 Writes benchmarks/results/noise-options.json (each run's row and the table) and prints the table.
+
+``--flows`` asks instead where the noise comes from: the defaults only (seed 12345, 10 s, l0 = 0.01), at rest,
+at 1.2 Hz with A = 2, 5 and 15 mm, at A = 15 mm from 0.8 to 1.4 Hz, and the gentle A = 2 mm at l0 = 0.0075 and
+0.005.  Each row adds the noise per tenth
+of the excitation period (when in the cycle it arises) and the run-up: the highest fluid particle's height
+above the cylinder's axis, in radii (1 is the roof), and the noise in the samples where it is above 0.8 R
+against the others.  Writes benchmarks/results/noise-flows.json (~45 min on 2 cores; ``--keep`` runs only the rows not in it yet).
 """
 
 from __future__ import annotations
@@ -54,6 +61,55 @@ def forced(option, seed, t_end=10.0):
     return row
 
 
+FLOWS = [(0.0, 1.2, 0.01), (0.002, 1.2, 0.01), (0.005, 1.2, 0.01), (0.015, 1.2, 0.01), (0.015, 0.8, 0.01),
+         (0.015, 1.0, 0.01), (0.015, 1.1, 0.01), (0.015, 1.3, 0.01), (0.015, 1.4, 0.01),
+         (0.002, 1.2, 0.0075), (0.002, 1.2, 0.005)]   # (A [m], f [Hz], l0 [m]); the gentle flow against l0 too
+
+
+def flow(amplitude, frequency, spacing=0.01, seed=12345, t_end=10.0, t_from=2.0):
+    """The defaults' force noise in one forced (or still) flow, with when in the cycle it arises and the run-up."""
+    from analysis.peaks import lowpass, peak_force
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": 5e-4, "t_end": t_end, "seed": seed},
+               {"amplitude": amplitude, "frequency": frequency}, False)
+    radius = 0.5 * CYL["diameter"]
+    top = []
+    sim, a, wall, err = _run(cfg, on_sample=lambda s: top.append(float(s.backend.to_host(s.pos)[:, -1].max())))
+    t, fy = a["time"], a["force"][:, 1]
+    top = np.array(top[-len(t):]) / radius       # one value per sample after the first (t = 0, before any step)
+    top = np.concatenate([np.full(len(t) - len(top), top[0]), top])
+    residual = fy - lowpass(t, fy, 4 * frequency)
+    m = t >= t_from
+    phase = (t[m] * frequency) % 1.0
+    tenth = np.minimum((phase * 10).astype(int), 9)
+    high = top[m] > 0.8
+    rms = lambda x: float(np.sqrt(np.mean(x ** 2))) if x.size else float("nan")   # noqa: E731
+    row = {"kind": "flow", "amplitude_m": amplitude, "frequency_hz": frequency, "spacing_m": spacing, "seed": seed, "wall_s": wall,
+           "error": err, "peak_n": peak_force(t, fy, frequency) if amplitude > 0 else float("nan"),
+           "noise_n": rms(residual[m]), "noise_by_tenth_n": [rms(residual[m][tenth == k]) for k in range(10)],
+           "run_up_max_r": float(top[m].max()), "share_above_0.8r": float(high.mean()),
+           "noise_above_0.8r_n": rms(residual[m][high]), "noise_below_0.8r_n": rms(residual[m][~high]),
+           "lateral_force_mean_n": float(np.mean(fy[m]))}
+    row["noise_share"] = row["noise_n"] / row["peak_n"] if amplitude > 0 else float("nan")
+    return row
+
+
+def summarise_flows(rows) -> str:
+    out = ["| l0 [m] | A [mm] | f [Hz] | peak [N] | noise [N] | noise / peak | noise by tenth of the period [N] | run-up [R] | "
+           "time above 0.8 R | noise above / below 0.8 R [N] |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        if r.get("noise_n") is None:
+            out.append(f"| {r.get('spacing', 0.01)} | {1e3 * r['amplitude']:.0f} | {r['frequency']} | failed: {r.get('error')} "
+                       "| | | | | | |")
+            continue
+        share = "-" if not np.isfinite(r["noise_share"]) else f"{100 * r['noise_share']:.1f} %"
+        peak = "-" if not np.isfinite(r["peak_n"]) else f"{r['peak_n']:.1f}"
+        out.append(f"| {r.get('spacing_m', 0.01)} | {1e3 * r['amplitude_m']:.0f} | {r['frequency_hz']} | {peak} | {r['noise_n']:.1f} | {share} | "
+                   f"{' '.join(f'{x:.0f}' for x in r['noise_by_tenth_n'])} | {r['run_up_max_r']:.2f} | "
+                   f"{100 * r['share_above_0.8r']:.0f} % | {r['noise_above_0.8r_n']:.1f} / {r['noise_below_0.8r_n']:.1f} |")
+    return "\n".join(out)
+
+
 def free_decay(option, seed):
     import benchmarks.convergence as conv
     orig = conv._cfg
@@ -73,7 +129,7 @@ def free_decay(option, seed):
 def one(task):
     fn, kwargs = task
     try:
-        return {"forced": forced, "decay": free_decay}[fn](**kwargs)
+        return {"forced": forced, "decay": free_decay, "flow": flow}[fn](**kwargs)
     except Exception as exc:   # noqa: BLE001 -- a failed run is a result too
         return {"kind": fn, **kwargs, "error": f"{type(exc).__name__}: {exc}"}
 
@@ -101,12 +157,30 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--flows", action="store_true", help="the defaults' noise against amplitude and frequency")
+    ap.add_argument("--keep", action="store_true", help="with --flows: keep the rows of noise-flows.json already there "
+                    "(same A, f, l0) and run only the others")
     args = ap.parse_args(argv)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    if args.flows:
+        path = ROOT / "benchmarks" / "results" / "noise-flows.json"
+        key = lambda r: (r.get("spacing_m", r.get("spacing", 0.01)), r.get("amplitude_m", r.get("amplitude")),   # noqa: E731
+                         r.get("frequency_hz", r.get("frequency")))
+        kept = [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] \
+            if args.keep and path.exists() else []
+        done = {key(r) for r in kept}
+        todo = [("flow", {"amplitude": a, "frequency": f, "spacing": sp}) for a, f, sp in FLOWS if (sp, a, f) not in done]
+        rows = kept + run_tasks(todo, args.jobs, one)
+        rows.sort(key=lambda r: (-key(r)[0], *key(r)[1:]))
+        table = summarise_flows(rows)
+        path.write_text(json.dumps({"benchmark": "noise --flows", "commit": commit, "date": time.strftime("%Y-%m-%d"),
+                                    "rows": rows, "table": table}, indent=1, default=float))
+        print("\n" + table + f"\n\nwrote {path}")
+        return 0
     tasks = [("forced", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
     tasks += [("decay", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
     rows = run_tasks(tasks, args.jobs, one)
     table = summarise(rows, args.options)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     path = ROOT / "benchmarks" / "results" / "noise-options.json"
     path.write_text(json.dumps({"benchmark": "noise", "commit": commit, "date": time.strftime("%Y-%m-%d"),
                                 "options": {o: OPTIONS[o] for o in args.options}, "rows": rows, "table": table},
