@@ -15,12 +15,13 @@ each option here is run with three seeds of the initial jitter, long enough for 
 
 Writes benchmarks/results/noise-options.json (each run's row and the table) and prints the table.
 
-``--flows`` asks instead where the noise comes from: the defaults only (seed 12345, 10 s, l0 = 0.01), at rest,
-at 1.2 Hz with A = 2, 5 and 15 mm, at A = 15 mm from 0.8 to 1.4 Hz, and the gentle A = 2 mm at l0 = 0.0075 and
-0.005.  Each row adds the noise per tenth
-of the excitation period (when in the cycle it arises) and the run-up: the highest fluid particle's height
-above the cylinder's axis, in radii (1 is the roof), and the noise in the samples where it is above 0.8 R
-against the others.  Writes benchmarks/results/noise-flows.json (~45 min on 2 cores; ``--keep`` runs only the rows not in it yet).
+``--flows`` asks instead where the noise comes from: the defaults only (seed 12345, 10 s, l0 = 0.01), at
+rest, at 1.2 Hz with A = 2, 5 and 15 mm, at A = 15 mm from 0.8 to 1.4 Hz, and the gentle A = 2 mm at
+l0 = 0.0075 and 0.005.  Each row adds the noise per tenth of the excitation period (when in the cycle it
+arises) and the run-up: the highest fluid particle's height above the cylinder's axis, in radii (1 is the
+roof), and the noise in the samples where it is above 0.8 R against the others.  Writes
+benchmarks/results/noise-flows.json (~45 min on 2 cores; ``--keep`` runs only the rows not in it yet, and
+each row records the commit it ran at).
 """
 
 from __future__ import annotations
@@ -170,7 +171,7 @@ def main(argv=None) -> int:
             if args.keep and path.exists() else []
         done = {key(r) for r in kept}
         todo = [("flow", {"amplitude": a, "frequency": f, "spacing": sp}) for a, f, sp in FLOWS if (sp, a, f) not in done]
-        rows = kept + run_tasks(todo, args.jobs, one)
+        rows = kept + [{**r, "commit": commit} for r in run_tasks(todo, args.jobs, one)]
         rows.sort(key=lambda r: (-key(r)[0], *key(r)[1:]))
         table = summarise_flows(rows)
         path.write_text(json.dumps({"benchmark": "noise --flows", "commit": commit, "date": time.strftime("%Y-%m-%d"),
