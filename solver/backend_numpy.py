@@ -246,26 +246,39 @@ class NumpyBackend:
             wall[k] = c * diff_b.sum()
         return acc, wall
 
-    def divergence(self, nb: Neighbours, vel):
-        """<div u*> of fluid and wall particles [1/s], shape (Nf + Nw,); walls move with the tank (u = 0).
+    def divergence(self, nb: Neighbours, vel, walls: str = "full"):
+        """<div u*> of fluid and wall rows [1/s], shape (Nf + Nw,).
 
         Dummy particles carry no PPE unknown and take no part in the divergence.  The pair terms of
-        :func:`solver.operators.velocity_divergence`, one velocity component at a time.
+        :func:`solver.operators.velocity_divergence`, one velocity component at a time.  ``walls``
+        (numerics.wall_divergence): 'full', walls at rest (u_w = 0); 'normal', the fluid rows' wall
+        pairs take (u_i . n_w) n_w (:func:`solver.operators.wall_normal_velocity`), the wall rows u_i.
         """
         nf, nw, d, n0, k = self.nf, self.nw, self.dim, self.s.n0["gradient"], nb.n_fw
+        if walls not in ("full", "normal"):
+            raise ValueError(f"unknown wall divergence {walls!r}")
+        if walls == "normal" and self.s.wall_normals is None:
+            raise ValueError(f"wall_divergence {walls!r} needs StaticSetup.wall_normals")
         e = self._weighted_directions(nb.ff, "gradient", 2)
         eb = self._weighted_directions(nb.fb, "gradient", 2)
         fi, fj = nb.fb.i[:k], nb.fb.j[:k]
+        normals = self.s.wall_normals
         t = np.zeros(len(nb.ff.i))
         tb = np.zeros(k)
+        un, ne = (np.zeros(k), np.zeros(k)) if walls == "normal" else (None, None)
         for c in range(d):
             u = vel[:, c]
             t += (u.take(nb.ff.j) - u.take(nb.ff.i)) * e[c]
-            tb -= u.take(fi) * eb[c][:k]
+            ui = u.take(fi)
+            tb -= ui * eb[c][:k]
+            if un is not None:
+                nc = normals[:, c].take(fj)
+                un += ui * nc
+                ne += nc * eb[c][:k]
         t *= d / n0
         tb *= d / n0
         div_f = np.bincount(nb.ff.i, t, minlength=nf) + np.bincount(nb.ff.j, t, minlength=nf)
-        div_f += np.bincount(fi, tb, minlength=nf)
+        div_f += np.bincount(fi, tb if un is None else (-d / n0) * un * ne, minlength=nf)
         div_w = np.bincount(fj, tb, minlength=nw)
         return np.concatenate([div_f, div_w])
 

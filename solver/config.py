@@ -168,6 +168,11 @@ class NumericsConfig:
     wall_layout: str = _f("conformal", "-", "Wall and dummy particles of a cylinder: 'conformal' (rings half a "
                           "spacing apart behind the curved surface) or 'lattice' (the fluid's lattice sites).",
                           choices=("conformal", "lattice"))
+    wall_divergence: str = _f("full", "-", "Wall pairs in the fluid particles' velocity divergence (eq. 7): 'normal' "
+                              "(only the relative velocity along the wall's normal: the wall is impermeable, and its "
+                              "particles' spacing along it would otherwise make a liquid sliding past compress and "
+                              "expand at U / l0) or 'full' (the whole u_w - u_i, the reference).  Wall rows always "
+                              "take the whole relative velocity.", choices=("full", "normal"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
                         "the reference).", choices=("hydrostatic", "plain"))

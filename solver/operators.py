@@ -73,6 +73,18 @@ def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
     return (dim / n0) * xp.sum(du * rij, axis=1) / xp.maximum(r * r, 1e-300) * w
 
 
+def wall_normal_velocity(xp, du, normal):
+    """(du . n) n  [m/s], shape (P, D): the part of a fluid-wall pair's relative velocity along the wall's unit normal.
+
+    The fluid rows' divergence takes this in place of u_w - u_i (``numerics.wall_divergence = 'normal'``):
+    a wall of particles at rest spaced l0 apart gives a liquid sliding past it at U a divergence of zero
+    mean that oscillates at U / l0 with the particle's place between wall particles; the continuum wall
+    only bars the normal velocity.  The wall rows keep the whole relative velocity: the spreading of the
+    liquid along the wall (du_t/dt in an impact) is theirs to see.
+    """
+    return xp.sum(du * normal, axis=1)[:, None] * normal
+
+
 def pressure_gradient_pair(xp, rij, r, w, p_sum, n0, dim):
     """Eq. (4) pair term: D/n0 (P_i + P_j) / |r_ij|^2 (r_j - r_i) W(r_ij)  [Pa/m].
 

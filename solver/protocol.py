@@ -44,7 +44,9 @@ class StaticSetup:
     operator (``number_density``, ``gradient``, ``laplacian``) to its effective radius [m];
     ``n0`` / ``lambda0`` [-, m^2] the lattice constants per operator (eq. 6).
     ``wall_density_offset`` (Nw,) is added to the walls' static number density (a wall layout
-    off the lattice, :meth:`solver.simulation.Simulation._wall_density_offset`).
+    off the lattice, :meth:`solver.simulation.Simulation._wall_density_offset`).  ``wall_normals``
+    (Nw, D) are the tank surface's outward unit normals at the wall particles (the divergence's
+    ``walls = 'normal'``); None: none given, and that choice is refused.
     """
 
     positions: np.ndarray
@@ -59,6 +61,7 @@ class StaticSetup:
     skin: float             # [m] Verlet skin
     precision: str          # numerics.precision: float64, float32 or mixed
     wall_density_offset: np.ndarray | None = None
+    wall_normals: np.ndarray | None = None   # (Nw, D) outward unit normals of the tank surface at the walls
 
 
 @runtime_checkable
@@ -119,9 +122,11 @@ class Backend(Protocol):
         impulse rate (D,))."""
 
     # -- pressure Poisson equation -------------------------------------------------------------------
-    def divergence(self, nb, vel):
+    def divergence(self, nb, vel, walls: str = "full"):
         """<div u>_i (eq. 7's velocity term) of fluid and wall rows, walls at rest, (Nf + Nw,) [1/s]
-        (:func:`solver.operators.velocity_divergence`)."""
+        (:func:`solver.operators.velocity_divergence`); ``walls`` = 'normal' (numerics.wall_divergence): the
+        fluid rows' wall pairs take only the relative velocity along the wall normal
+        (:func:`solver.operators.wall_normal_velocity`), the wall rows the whole."""
 
     def laplacian_coefficient(self) -> float:
         """c = 2D / (n0 lambda0) of eq. 5 [1/m^2]."""

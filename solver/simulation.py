@@ -73,7 +73,8 @@ class Simulation:
         self.dummy_offset = dummies - walls[nearest]
         offset = self._wall_density_offset(ps) if self.scene.walls_off_lattice(n.wall_layout) else None
         backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
-                                  n.neighbour_skin * l0, n.precision, offset))
+                                  n.neighbour_skin * l0, n.precision, offset,
+                                  self.scene.outward_normal(walls, 1e-3 * l0)))
         xp = backend.xp
         self.xp = xp
         fl = cfg.fluid
@@ -248,7 +249,7 @@ class Simulation:
         surf_w = (n_star[nf:] < n.beta * n0) | ~be.fluid_wall_contact(nb)
         keep = ~xp.concatenate([surf_f, surf_w])
         # 4. PPE
-        div = be.divergence(nb, u_star)
+        div = be.divergence(nb, u_star, n.wall_divergence)
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface_all = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
 

@@ -61,7 +61,9 @@ def random_scene(dim, rng, kernel="tian_wan", dtype="float64", n_side=None, radi
     n0, lam = {}, {}
     for k in names:
         n0[k], lam[k], _ = lattice_constants(kernel, radii[k], L0, dim)
-    return StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype)
+    normals = rng.normal(size=(nw, dim))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)      # any unit vectors: the operators' test
+    return StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype, None, normals)
 
 
 def backends(s):
@@ -87,7 +89,8 @@ def compare_operators(ref, gpu, s, pos, rng, nbrs_g=None):
     a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3)
     a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3)
     assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL
-    assert rel_err(written(gpu.divergence(nb_g, vel_g)), ref.divergence(nb_r, vel)) <= RTOL
+    for walls in ("full", "normal"):
+        assert rel_err(written(gpu.divergence(nb_g, vel_g, walls)), ref.divergence(nb_r, vel, walls)) <= RTOL, walls
     p_fw = rng.uniform(0, 1000, nf + nw)
     p_d = rng.uniform(0, 1000, nd)
     for model in GRADIENT_MODELS:

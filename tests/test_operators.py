@@ -251,10 +251,15 @@ def test_numpy_backend_operators_match_the_pair_functions(dim):
     re, n0 = s.radii["gradient"], s.n0["gradient"]
     w, wb = kern(r, re), kern(rb, re)
     t = ops.velocity_divergence(np, i, j, rij, r, w, vel[j] - vel[i], n0, d)
-    tb = ops.velocity_divergence(np, bi[wall], bj[wall], rib[wall], rb[wall], wb[wall], -vel[bi[wall]], n0, d)
-    div_ref = np.concatenate([ops.scatter_add(np, i, t, nf) + ops.scatter_add(np, j, t, nf)
-                              + ops.scatter_add(np, bi[wall], tb, nf), ops.scatter_add(np, bj[wall], tb, nw)])
-    _close(be.divergence(nb, vel), div_ref)
+    t_f = ops.scatter_add(np, i, t, nf) + ops.scatter_add(np, j, t, nf)
+    fi, fj, normals = bi[wall], bj[wall], s.wall_normals
+    for walls, du_fluid_rows, du_wall_rows in (
+            ("full", -vel[fi], -vel[fi]),
+            ("normal", ops.wall_normal_velocity(np, -vel[fi], normals[fj]), -vel[fi])):
+        tf = ops.velocity_divergence(np, fi, fj, rib[wall], rb[wall], wb[wall], du_fluid_rows, n0, d)
+        tw = ops.velocity_divergence(np, fi, fj, rib[wall], rb[wall], wb[wall], du_wall_rows, n0, d)
+        div_ref = np.concatenate([t_f + ops.scatter_add(np, fi, tf, nf), ops.scatter_add(np, fj, tw, nw)])
+        _close(be.divergence(nb, vel, walls), div_ref)
     # pressure gradient, both models, and the eq. 4 wall reaction that is the force on the tank
     p_b = np.concatenate([p_fw[nf:], p_dummy])
     wall_ref = ops.pressure_gradient_pair(np, rib, rb, wb, p_fw[bi] + p_b[bj], n0, d).sum(axis=0)
@@ -452,3 +457,51 @@ def test_error_compensating_source_against_its_definition():
     zero = np.zeros(200)
     np.testing.assert_allclose(ecs(zero, n, n0, rho, dt, gamma), ppe.PPE_SOURCES["mixed"](zero, n, n0, rho, dt, gamma),
                                rtol=1e-13)
+
+
+def _sliding_block(offset, l0=0.01):
+    """A 2D liquid lattice on a flat wall of particles (one wall row, three dummy rows), shifted ``offset`` along it."""
+    from solver.backend_numpy import NumpyBackend
+    from solver.protocol import StaticSetup
+    nx = 30
+    fx, fy = np.meshgrid(np.arange(-nx, nx) * l0 + offset, np.arange(0, 8) * l0, indexing="ij")
+    bx, by = np.meshgrid(np.arange(-nx - 4, nx + 4) * l0, -np.arange(1, 5) * l0, indexing="ij")
+    fluid = np.stack([fx.ravel(), fy.ravel()], axis=1)
+    bound = np.stack([bx.ravel(), by.ravel()], axis=1)
+    wall, dummy = bound[bound[:, 1] > -1.5 * l0], bound[bound[:, 1] < -1.5 * l0]
+    names = ("number_density", "gradient", "laplacian")
+    radii = {k: 2.1 * l0 for k in names}
+    n0, lam = {}, {}
+    for k in names:
+        n0[k], lam[k], _ = ops.lattice_constants("tian_wan", radii[k], l0, 2)
+    normals = np.tile([0.0, -1.0], (len(wall), 1))
+    be = NumpyBackend()
+    be.setup(StaticSetup(np.concatenate([fluid, wall, dummy]), len(fluid), len(wall), len(dummy), 2, "tian_wan",
+                         radii, n0, lam, 0.2 * l0, "float64", None, normals))
+    inner = np.abs(fluid[:, 0]) < 20 * l0       # away from the block's ends
+    return be, fluid, inner
+
+
+def test_a_liquid_sliding_past_the_wall_has_no_divergence():
+    """A lattice of liquid sliding at U along a flat wall of particles: the continuum divergence is zero.
+
+    With the wall at rest in the divergence ('full') the rows next to the wall compress and expand as they
+    pass its particles (|div| ~ 0.26 s^-1 at U = 0.17 m/s, l0 = 0.01: the pressure noise at U / l0);
+    'normal' sees no relative velocity along the wall and gives zero at every offset.  A liquid moving onto
+    the wall still has its divergence.
+    """
+    walls = "normal"
+    u = 0.17
+    worst_full = 0.0
+    for offset in np.linspace(0.0, 0.01, 9)[1:-1]:
+        be, fluid, inner = _sliding_block(offset)
+        nb = be.neighbours(fluid)
+        vel = np.tile([u, 0.0], (len(fluid), 1))
+        div = be.divergence(nb, vel, walls)
+        np.testing.assert_allclose(div[:be.nf][inner], 0.0, atol=1e-12)
+        worst_full = max(worst_full, np.abs(be.divergence(nb, vel, "full")[:be.nf][inner]).max())
+        # towards the wall: the rows next to it see the liquid's approach (compression, div < 0)
+        onto = np.tile([0.0, -u], (len(fluid), 1))
+        first_row = inner & (fluid[:, 1] < 0.5 * 0.01)
+        assert np.all(be.divergence(nb, onto, walls)[:be.nf][first_row] < -1.0)
+    assert worst_full > 0.1, "the wall at rest does give the sliding liquid a divergence"

@@ -232,14 +232,15 @@ class Kernels:
             pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_l),
             self.R(coef), acc_out, wall_out))
 
-    def divergence_rows(self, pos, vel, bpos, L, nf, nw, rmax2, re_g, coef, out):
+    def divergence_rows(self, pos, vel, bpos, L, nf, nw, rmax2, re_g, coef, wall_normal, normal_walls, out):
         _check("pos", pos, self.real, (nf, self.dim))
         _check("vel", vel, self.real, (nf, self.dim))
         self._lists(L, nf, nw)
+        _check("wall_normal", wall_normal, self.real, (nw, self.dim))
         _check("out", out, self.real, (nf + nw,))
         self.f["divergence_rows"](_grid(nf + nw), (BLOCK,), (
             pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
-            self.R(rmax2), self.R(re_g), self.R(coef), out))
+            self.R(rmax2), self.R(re_g), self.R(coef), wall_normal, np.int32(bool(normal_walls)), out))
 
     def pressure_gradient(self, pos, p_fw, p_dummy, bpos, L, nf, nw, rmax2, re_g, coef, model, eps, min_det,
                           grad_out, wall_out):
@@ -395,6 +396,9 @@ class CupyBackend:
         self.r_cut = self.r_max + s.skin
         self.rmax2 = self.r_max * self.r_max
         self.bpos = cp.ascontiguousarray(cp.asarray(s.positions[self.nf:], dtype=self.dtype))
+        self.wall_normal = (None if s.wall_normals is None
+                            else cp.ascontiguousarray(cp.asarray(s.wall_normals, dtype=self.dtype)))
+        self._no_normals = cp.zeros((self.nw, self.dim), dtype=self.dtype)   # never read (normal_walls off)
         # static wall part, on the host (wall-wall pairs are never evaluated per step)
         ref = static_walls(s)
         self.wall_static_density = cp.asarray(ref.density, dtype=self.dtype)
@@ -505,12 +509,18 @@ class CupyBackend:
                        acc, wall)
         return acc, wall.astype(self.dtype, copy=False)
 
-    def divergence(self, nb: Neighbours, vel):
+    def divergence(self, nb: Neighbours, vel, walls: str = "full"):
         s, nf, nw, d = self.s, self.nf, self.nw, self.dim
+        if walls not in ("full", "normal"):
+            raise ValueError(f"unknown wall divergence {walls!r}")
+        normal_walls = walls == "normal"
+        if normal_walls and self.wall_normal is None:
+            raise ValueError("wall_divergence 'normal' needs StaticSetup.wall_normals")
         vel = self._vec(vel, (nf, d))
         out = self._out(nf + nw, self.dtype)
+        normals = self.wall_normal if self.wall_normal is not None else self._no_normals
         self.k.divergence_rows(nb.positions, vel, self.bpos, nb.lists, nf, nw, self.rmax2, s.radii["gradient"],
-                               d / s.n0["gradient"], out)
+                               d / s.n0["gradient"], normals, normal_walls, out)
         return out
 
     def ppe_matrix(self, nb: Neighbours, keep, compressibility: float = 0.0):

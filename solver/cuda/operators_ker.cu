@@ -113,11 +113,14 @@ extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __r
     for (int k = 0; k < DIM; ++k) block_atomic_add(wall_out + k, wb[k]);
 }
 
-// <div u> of fluid and wall rows: coef (u_j - u_i).(r_j - r_i) / r^2 W_g (coef = D/n0); dummies excluded
+// <div u> of fluid and wall rows: coef (u_j - u_i).(r_j - r_i) / r^2 W_g (coef = D/n0); dummies excluded.
+// normal_walls: a fluid row's wall pairs take (u_i . n_w) n_w (solver.operators.wall_normal_velocity;
+// wall_normal (Nw, DIM) the tank surface's outward unit normals); wall rows always take u_i.
 extern "C" __global__ void divergence_rows(const real* __restrict__ pos, const real* __restrict__ vel,
                                            const real* __restrict__ bpos, LISTS, const int* __restrict__ wf_off,
                                            const int* __restrict__ wf_idx, const int nf, const int nw,
                                            const real rmax2, const real re_g, const real coef,
+                                           const real* __restrict__ wall_normal, const int normal_walls,
                                            real* __restrict__ out) {
     const int t = blockIdx.x * blockDim.x + threadIdx.x;
     if (t < nf) {
@@ -146,8 +149,16 @@ extern "C" __global__ void divergence_rows(const real* __restrict__ pos, const r
             if (r2 < rmax2) {
                 const real r = sqrt(r2);
                 real dot = 0;
+                if (normal_walls) {
+                    const real* nb = wall_normal + (long long)b * DIM;
+                    real un = 0, nd = 0;
 #pragma unroll
-                for (int k = 0; k < DIM; ++k) dot += (-ui[k]) * d[k];
+                    for (int k = 0; k < DIM; ++k) { un += ui[k] * nb[k]; nd += nb[k] * d[k]; }
+                    dot = -un * nd;
+                } else {
+#pragma unroll
+                    for (int k = 0; k < DIM; ++k) dot += (-ui[k]) * d[k];
+                }
                 s += coef * dot / max_tiny(r * r) * weight(r, re_g);
             }
         }
