@@ -37,14 +37,21 @@ from scipy import signal
 __all__ = ["lowpass", "period_maxima", "peak_force", "period_peaks", "PeakStats", "steady_onset", "double_peaks"]
 
 
+PAD_CUTOFF_PERIODS = 1.0 / 3.0   # lowpass's end padding, in periods of the cutoff frequency
+
+
 def lowpass(time, sig, cutoff_hz):
     """Zero-phase low-pass filter of ``sig`` sampled at ``time`` [s].
 
     Butterworth of order 4 (``scipy.signal.butter``) run forwards and backwards
     (``scipy.signal.filtfilt``), so there is no phase lag.  The sampling rate
-    is taken from the median time step.  Works along the first axis.  If the
-    cutoff is at or above the Nyquist frequency, or the series is too short
-    for ``filtfilt``'s padding, the signal is returned unchanged (a copy).
+    is taken from the median time step.  Works along the first axis.  The ends
+    are padded (odd extension) by a third of the cutoff period, at least
+    ``filtfilt``'s 15 samples: a pad of a fixed number of samples would shrink
+    in time with finer sampling and leave a start-up transient at the ends (at
+    1-ms sampling it doubled the end error of 5-ms sampling).  If the cutoff is
+    at or above the Nyquist frequency, or the series is too short for the
+    padding, the signal is returned unchanged (a copy).
     """
     t = np.asarray(time, float)
     x = np.asarray(sig, float)
@@ -57,7 +64,7 @@ def lowpass(time, sig, cutoff_hz):
     if not (0 < cutoff_hz < nyq):
         return x.copy()
     b, a = signal.butter(4, cutoff_hz / nyq)
-    padlen = 3 * max(len(a), len(b))
+    padlen = max(3 * max(len(a), len(b)), int(round(PAD_CUTOFF_PERIODS / (cutoff_hz * dt))))
     if x.shape[0] <= padlen:
         return x.copy()
     good = np.isfinite(x)
@@ -66,7 +73,7 @@ def lowpass(time, sig, cutoff_hz):
         if x.ndim != 1 or good.sum() < 2:
             return x.copy()
         x = np.interp(t, t[good], x[good])
-    return signal.filtfilt(b, a, x, axis=0)
+    return signal.filtfilt(b, a, x, axis=0, padlen=padlen)
 
 
 def _clean(time, force):

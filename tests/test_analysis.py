@@ -27,6 +27,31 @@ def test_lowpass_zero_phase():
     assert abs(t[mid][k] % 1.0 - 0.25) < 0.01
 
 
+def test_lowpass_ends_do_not_worsen_with_finer_sampling():
+    """The filtered force's ends: as close to the clean signal at 1-ms sampling as at 5-ms.
+
+    A sway force (three harmonics of 1.2 Hz) with 10-40 Hz noise, cutoff 4 f; the error within 0.2 s
+    of either end, averaged over ten noise draws.  With a pad of 15 samples (filtfilt's default) the
+    1-ms error was 2.1 times the 5-ms one (42 against 20; the pad had shrunk to 15 ms); now 0.8 times.
+    """
+    from scipy import signal
+    f, rng = 1.2, np.random.default_rng(3)
+    err = {}
+    for dt in (0.005, 0.001):
+        t = np.arange(0.0, 10.0 + 1e-9, dt)
+        end = (t < 0.2) | (t > t[-1] - 0.2)
+        band = signal.butter(2, [10, 40], btype="band", fs=1 / dt, output="sos")
+        worst = []
+        for _ in range(10):
+            ph = rng.uniform(0, 2 * np.pi, 3)
+            clean = sum(a * np.sin(2 * np.pi * k * f * t + p) for a, k, p in zip((100, 30, 10), (1, 2, 3), ph))
+            noise = signal.sosfilt(band, rng.standard_normal(t.size))
+            out = lowpass(t, clean + 20 * noise / noise.std(), 4 * f)
+            worst.append(np.abs(out - clean)[end].max())
+        err[dt] = np.mean(worst)
+    assert err[0.001] <= 1.25 * err[0.005], err
+
+
 def test_peak_force_sinusoid_with_noise():
     f = 1.2
     t = _t(f, 20)
