@@ -12,6 +12,8 @@ each option here is run with three seeds of the initial jitter, long enough for 
 
   python -m benchmarks.noise             # ~30 min on 2 cores
   python -m benchmarks.noise --options defaults ecs
+  python -m benchmarks.noise --options defaults wall_divergence_normal --seeds 12345 1 2 3 4 5 --gentle \
+      --label wall-divergence      # benchmarks/results/noise-options-wall-divergence.json, ~40 min
 
 Writes benchmarks/results/noise-options.json (each run's row and the table) and prints the table.
 
@@ -43,17 +45,19 @@ OPTIONS = {
     "shifting_0.2": {"shifting_coefficient": 0.2},
     "sound_speed_66": {"sound_speed": 65.87},
     "sound_speed_66_shifting_0.2": {"sound_speed": 65.87, "shifting_coefficient": 0.2},
+    "wall_divergence_normal": {"wall_divergence": "normal"},
 }
 SEEDS = (12345, 1, 2)
 
 
-def forced(option, seed, t_end=10.0):
+def forced(option, seed, t_end=10.0, amplitude=0.015):
     from analysis.peaks import lowpass, peak_force
     cfg = _cfg(CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": t_end, "seed": seed, **OPTIONS[option]},
-               {"amplitude": 0.015, "frequency": 1.2}, False)
+               {"amplitude": amplitude, "frequency": 1.2}, False)
     sim, a, wall, err = _run(cfg)
     t = a["time"]
-    row = {"kind": "forced", "option": option, "seed": seed, "wall_s": wall, "error": err,
+    row = {"kind": "forced" if amplitude == 0.015 else "gentle", "option": option, "seed": seed, "amplitude_m": amplitude,
+           "wall_s": wall, "error": err,
            "cg_iterations": float(np.mean(a["cg_iterations"]))}
     for key, name in (("force", "wall"), ("force_momentum", "momentum")):
         fy = a[key][:, 1]
@@ -132,7 +136,8 @@ def one(task):
     try:
         return {"forced": forced, "decay": free_decay, "flow": flow}[fn](**kwargs)
     except Exception as exc:   # noqa: BLE001 -- a failed run is a result too
-        return {"kind": fn, **kwargs, "error": f"{type(exc).__name__}: {exc}"}
+        kind = "gentle" if fn == "forced" and kwargs.get("amplitude", 0.015) != 0.015 else fn
+        return {"kind": kind, **kwargs, "error": f"{type(exc).__name__}: {exc}"}
 
 
 def summarise(rows, options) -> str:
@@ -141,16 +146,18 @@ def summarise(rows, options) -> str:
         return np.array([x if x is not None else np.nan for x in v], float)
 
     out = ["| option | noise (wall) [N] | noise / peak | peak [N] (seeds) | noise (momentum) [N] | CG iterations | "
-           "f1 error (seeds) | damping ratio |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+           "f1 error (seeds) | damping ratio | A = 2 mm: noise / peak [N] |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for o in options:
         nw, pk, nm = pick("forced", o, "noise_wall_n"), pick("forced", o, "peak_wall_n"), pick("forced", o, "noise_momentum_n")
         cg, f1, z = pick("forced", o, "cg_iterations"), pick("decay", o, "f1_error"), pick("decay", o, "damping_ratio")
         seeds = " / ".join(f"{x:.1f}" for x in pk)
         f1s = " / ".join(f"{100 * x:+.2f}" for x in f1)
+        gn, gp = pick("gentle", o, "noise_wall_n"), pick("gentle", o, "peak_wall_n")
+        gentle = " ; ".join(f"{a:.1f} / {b:.1f}" for a, b in zip(gn, gp)) or "-"
         out.append(f"| {o} | {np.mean(nw):.1f} ({' / '.join(f'{x:.1f}' for x in nw)}) | {100 * np.mean(nw / pk):.1f} % | "
-                   f"{np.mean(pk):.1f} ({seeds}) | {np.mean(nm):.1f} | {np.mean(cg):.1f} | {f1s} % | "
-                   f"{100 * np.mean(z):.2f} % |")
+                   f"{np.mean(pk):.1f} ({seeds}) | {np.mean(nm):.1f} | {np.mean(cg):.1f} | {f1s} % "
+                   f"(spread {100 * (np.nanmax(f1) - np.nanmin(f1)):.2f}) | {100 * np.mean(z):.2f} % | {gentle} |")
     return "\n".join(out)
 
 
@@ -158,6 +165,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(SEEDS), help="seeds of the initial jitter")
+    ap.add_argument("--gentle", action="store_true", help="also the gentle flow, A = 2 mm at 1.2 Hz (first seed)")
+    ap.add_argument("--label", default="", help="write noise-options-LABEL.json instead of noise-options.json")
     ap.add_argument("--flows", action="store_true", help="the defaults' noise against amplitude and frequency")
     ap.add_argument("--keep", action="store_true", help="with --flows: keep the rows of noise-flows.json already there "
                     "(same A, f, l0) and run only the others")
@@ -178,12 +188,15 @@ def main(argv=None) -> int:
                                     "rows": rows, "table": table}, indent=1, default=float))
         print("\n" + table + f"\n\nwrote {path}")
         return 0
-    tasks = [("forced", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
-    tasks += [("decay", {"option": o, "seed": s}) for o in args.options for s in SEEDS]
+    tasks = [("forced", {"option": o, "seed": s}) for o in args.options for s in args.seeds]
+    tasks += [("decay", {"option": o, "seed": s}) for o in args.options for s in args.seeds]
+    if args.gentle:
+        tasks += [("forced", {"option": o, "seed": args.seeds[0], "amplitude": 0.002}) for o in args.options]
     rows = run_tasks(tasks, args.jobs, one)
     table = summarise(rows, args.options)
-    path = ROOT / "benchmarks" / "results" / "noise-options.json"
+    path = ROOT / "benchmarks" / "results" / f"noise-options{'-' + args.label if args.label else ''}.json"
     path.write_text(json.dumps({"benchmark": "noise", "commit": commit, "date": time.strftime("%Y-%m-%d"),
+                                "seeds": args.seeds,
                                 "options": {o: OPTIONS[o] for o in args.options}, "rows": rows, "table": table},
                                indent=1, default=float))
     print("\n" + table + f"\n\nwrote {path}")
