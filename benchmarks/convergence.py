@@ -25,6 +25,7 @@ the particle mass from the exact volume in both).
   python -m benchmarks.convergence [--old]           # l0 down to 0.005: ~1 h on 2 cores
   python -m benchmarks.convergence --tilts           # f1 against the starting tilt: ~10 min on 2 cores
   python -m benchmarks.convergence --fine            # l0 = 0.0075 and 0.005 at dt = 5e-4 s: ~15 min on 2 cores
+  python -m benchmarks.convergence --ensemble        # f1 over 4 seeds per l0 (0.02 ... 0.005), and perturbed runs: ~20 min
 
 Writes benchmarks/results/convergence-<new|old>[-quick|-tilts].json and prints a markdown table.
 ``--tilts``: the free decay from 0.025 / 0.05 / 0.1 rad at l0 = 0.01 (seed 12345), from 0.025 rad at
@@ -83,12 +84,23 @@ def _linear_f1(fill):
     return float(natural_frequencies({"tank": {**CYL, "fill": fill}}, 1, antisymmetric_only=True)[0])
 
 
-def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None):
+def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None, perturbation=0.0):
+    """Free decay from a tilted surface: f1 and zeta from a damped-sine fit of the centre of mass.
+
+    ``perturbation`` [m]: at the first sample every fluid position moves by that times a standard normal
+    draw (its own seeded generator), to measure how far a rounding-sized change carries (``--ensemble``).
+    """
     dt = 0.05 * spacing if dt is None else dt
     cfg = _cfg({**CYL, "fill": fill}, {"spacing": spacing, "dt": dt, "t_end": t_end, "seed": seed},
                {"initial_tilt": tilt}, old)
     yc = []
-    sim, a, wall, err = _run(cfg, lambda s: yc.append(float(s.pos[:, 0].mean())))
+
+    def sample(s):
+        if perturbation and not yc:
+            s.pos = s.pos + perturbation * s.backend.asarray(np.random.default_rng(7).standard_normal(s.pos.shape))
+        yc.append(float(s.pos[:, 0].mean()))
+
+    sim, a, wall, err = _run(cfg, sample)
     y = np.array(yc)
     t = (np.arange(len(y)) + 1) * cfg.output.interval
     f_lin = _linear_f1(fill)
@@ -101,7 +113,8 @@ def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None):
         f1, zeta = float(p[2]), float(p[1])
     except Exception:   # noqa: BLE001 -- a failed fit is a result (nan)
         f1 = zeta = float("nan")
-    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "n_fluid": sim.nf, "f1_hz": f1,
+    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "dt": dt,
+            "perturbation_m": perturbation, "n_fluid": sim.nf, "f1_hz": f1,
             "f1_linear_hz": f_lin, "f1_error": f1 / f_lin - 1, "damping_ratio": zeta, "wall_s": wall,
             "steps": sim.steps, "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
 
@@ -283,8 +296,12 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--tilts", action="store_true", help="f1 against the starting tilt (see above)")
     ap.add_argument("--fine", action="store_true", help="the l0 = 0.01 targets at 0.0075 and 0.005, dt = 5e-4 s")
+    ap.add_argument("--ensemble", action="store_true", help="f1 and zeta over seeds at every spacing, dt = 5e-4 s, "
+                    "and the l0 = 0.01 decay under rounding-sized perturbations")
     args = ap.parse_args(argv)
     old = args.old
+    if args.ensemble:
+        return ensemble_study(args.jobs, old)
     if args.tilts:
         return tilt_study(args.jobs, old)
     if args.fine:
@@ -320,6 +337,57 @@ def fine_study(jobs: int, old: bool) -> int:
     table = summarise_fine(rows)
     label = ("old" if old else "new") + "-fine"
     return write_result(label, rows, table)
+
+
+ENSEMBLE_SPACINGS = (0.02, 0.015, 0.01, 0.0075, 0.005)
+ENSEMBLE_SEEDS = (12345, 1, 2, 3)
+PERTURBATIONS = (1e-12, 1e-9, 1e-6)   # [m]
+
+
+def ensemble_study(jobs: int, old: bool) -> int:
+    """The free decay's f1 and zeta as distributions: four seeds at every spacing (dt = 5e-4 s, 8 s,
+    tilt 0.05 rad), and at l0 = 0.01 seed 12345 with every fluid position moved by 1e-12, 1e-9 and
+    1e-6 m at the first sample.  A particle liquid amplifies a change of rounding size to a different
+    flow within the run, so one run's f1 is one draw; the table gives each spacing's mean, standard
+    deviation and standard error, and the order fitted to the means."""
+    tasks = [("decay", {"spacing": s, "seed": k, "fill": 0.5, "old": old, "t_end": 8.0, "dt": 5e-4})
+             for s in ENSEMBLE_SPACINGS for k in ENSEMBLE_SEEDS]
+    tasks += [("decay", {"spacing": 0.01, "seed": 12345, "fill": 0.5, "old": old, "t_end": 8.0, "dt": 5e-4,
+                         "perturbation": e}) for e in PERTURBATIONS]
+    tasks.sort(key=lambda t: t[1]["spacing"])     # the longest first
+    rows = run_tasks(tasks, jobs)
+    return write_result(("old" if old else "new") + "-ensemble", rows, summarise_ensemble(rows))
+
+
+def summarise_ensemble(rows) -> str:
+    ok = [r for r in rows if r.get("kind") == "decay" and r.get("error") is None and math.isfinite(r.get("f1_error", math.nan))]
+    lines = ["| l0 [m] | runs | f1 error: each seed | mean | standard deviation | standard error | zeta: mean (range) |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    means, spacings = [], []
+    for s in sorted({r["spacing"] for r in ok}, reverse=True):
+        g = [r for r in ok if r["spacing"] == s and not r.get("perturbation_m")]
+        f = np.array([r["f1_error"] for r in g])
+        z = np.array([r["damping_ratio"] for r in g])
+        if not f.size:
+            continue
+        sd = float(np.std(f, ddof=1)) if f.size > 1 else float("nan")
+        means.append(float(f.mean()))
+        spacings.append(s)
+        lines.append(f"| {s:g} | {f.size} | {' / '.join(f'{100 * x:+.2f}' for x in f)} % | {100 * f.mean():+.2f} % | "
+                     f"{100 * sd:.2f} % | {100 * sd / math.sqrt(f.size):.2f} % | {100 * z.mean():.2f} % "
+                     f"({100 * z.min():.2f} ... {100 * z.max():.2f}) |")
+    lines.append("")
+    lines.append(f"Order fitted to the means: {fit_order(spacings, means):.2f} (all spacings), "
+                 f"{fit_order(spacings[:3], means[:3]):.2f} (the three coarsest).")
+    pert = sorted((r for r in ok if r.get("perturbation_m")), key=lambda r: r["perturbation_m"])
+    if pert:
+        base = next((r for r in ok if r["spacing"] == 0.01 and r["seed"] == 12345 and not r.get("perturbation_m")), None)
+        lines.append("")
+        lines.append("| l0 = 0.01, seed 12345, positions moved at the first sample by | f1 error | zeta |")
+        lines.append("| --- | --- | --- |")
+        for r in ([base] if base else []) + pert:
+            lines.append(f"| {r.get('perturbation_m') or 0:g} m | {100 * r['f1_error']:+.2f} % | {100 * r['damping_ratio']:.2f} % |")
+    return "\n".join(lines)
 
 
 def tilt_study(jobs: int, old: bool) -> int:
