@@ -396,9 +396,10 @@ class CupyBackend:
         self.r_cut = self.r_max + s.skin
         self.rmax2 = self.r_max * self.r_max
         self.bpos = cp.ascontiguousarray(cp.asarray(s.positions[self.nf:], dtype=self.dtype))
-        self.wall_normal = (None if s.wall_normals is None
-                            else cp.ascontiguousarray(cp.asarray(s.wall_normals, dtype=self.dtype)))
-        self._no_normals = cp.zeros((self.nw, self.dim), dtype=self.dtype)   # never read (normal_walls off)
+        # the tank surface's normals at the walls (wall_divergence 'normal'); zeros, never read, when none given
+        self.has_wall_normals = s.wall_normals is not None
+        self.wall_normal = cp.ascontiguousarray(cp.asarray(
+            s.wall_normals if self.has_wall_normals else np.zeros((self.nw, self.dim)), dtype=self.dtype))
         # static wall part, on the host (wall-wall pairs are never evaluated per step)
         ref = static_walls(s)
         self.wall_static_density = cp.asarray(ref.density, dtype=self.dtype)
@@ -514,13 +515,12 @@ class CupyBackend:
         if walls not in ("full", "normal"):
             raise ValueError(f"unknown wall divergence {walls!r}")
         normal_walls = walls == "normal"
-        if normal_walls and self.wall_normal is None:
+        if normal_walls and not self.has_wall_normals:
             raise ValueError("wall_divergence 'normal' needs StaticSetup.wall_normals")
         vel = self._vec(vel, (nf, d))
         out = self._out(nf + nw, self.dtype)
-        normals = self.wall_normal if self.wall_normal is not None else self._no_normals
         self.k.divergence_rows(nb.positions, vel, self.bpos, nb.lists, nf, nw, self.rmax2, s.radii["gradient"],
-                               d / s.n0["gradient"], normals, normal_walls, out)
+                               d / s.n0["gradient"], self.wall_normal, normal_walls, out)
         return out
 
     def ppe_matrix(self, nb: Neighbours, keep, compressibility: float = 0.0):
