@@ -1,18 +1,54 @@
-"""Writes tests/data/reference_2d_1.2hz.npz: the 2D reference case (jobs/kobayashi_2d.toml at 1.2 Hz, 2 s,
-the solver's defaults) on the NumPy backend, for test_reference_case_is_unchanged.
+"""Writes the 2D reference case's force series (jobs/kobayashi_2d.toml at 1.2 Hz, 2 s, the solver's defaults,
+NumPy backend) for test_reference_case_is_unchanged.
 
-Regenerate it only for a deliberate change of the physics (say which in the commit):
-    python tests/make_reference.py
+A particle run amplifies rounding: the same code on another CPU or library build (another SIMD width in
+NumPy's sums, another BLAS kernel) agrees with the stored series to 1e-10 for the first 25 ms, then parts
+(tests/make_reference.py's fingerprint tells such builds apart).  So two kinds of file:
+
+* ``reference_2d_1.2hz.npz``, the canonical series, written at the last deliberate change of the physics;
+  every machine compares its first 25 ms with it;
+* ``reference_2d_1.2hz-<fingerprint>.npz``, the same code's series on one rounding environment, compared
+  bit for bit over the 2 s where the fingerprint matches.
+
+    python tests/make_reference.py              # this machine's file (only when the physics is unchanged:
+                                                # check first that the canonical 25 ms agree)
+    python tests/make_reference.py --canonical  # a deliberate change of the physics (say which in the
+                                                # commit); removes every machine's file
 """
 
 from __future__ import annotations
 
+import hashlib
+import sys
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCE = ROOT / "tests" / "data" / "reference_2d_1.2hz.npz"
+DATA = ROOT / "tests" / "data"
+REFERENCE = DATA / "reference_2d_1.2hz.npz"
+EARLY_WINDOW = 0.025     # [s] the part of the series that agrees to rounding on every machine
+
+
+def rounding_fingerprint() -> str:
+    """A short hash of what decides the solver's rounding here: NumPy and SciPy versions, NumPy's enabled
+    CPU features, and the bits of a few long reductions (NumPy sum and dot, BLAS ddot)."""
+    import scipy
+    from scipy.linalg.blas import ddot
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:     # NumPy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    rng = np.random.default_rng(0)
+    x, y = rng.standard_normal(100_003), rng.standard_normal(100_003)
+    probes = (float(np.sum(x)), float(x @ y), float(ddot(x, y)), float(np.linalg.norm(x)), float(np.sum(x * y)))
+    text = "|".join([np.__version__, scipy.__version__, ",".join(sorted(k for k, v in features.items() if v)),
+                     *(p.hex() for p in probes)])
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def machine_reference(fingerprint: str | None = None) -> Path:
+    return DATA / f"reference_2d_1.2hz-{fingerprint or rounding_fingerprint()}.npz"
 
 
 def reference_series() -> dict:
@@ -26,6 +62,13 @@ def reference_series() -> dict:
 
 
 if __name__ == "__main__":
-    REFERENCE.parent.mkdir(exist_ok=True)
-    np.savez_compressed(REFERENCE, **reference_series())
-    print(f"wrote {REFERENCE}")
+    DATA.mkdir(exist_ok=True)
+    series = reference_series()
+    if "--canonical" in sys.argv[1:]:
+        for old in DATA.glob("reference_2d_1.2hz-*.npz"):
+            old.unlink()
+        path = REFERENCE
+    else:
+        path = machine_reference()
+    np.savez_compressed(path, **series)
+    print(f"wrote {path}")
