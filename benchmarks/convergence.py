@@ -26,6 +26,7 @@ the particle mass from the exact volume in both).
   python -m benchmarks.convergence --tilts           # f1 against the starting tilt: ~10 min on 2 cores
   python -m benchmarks.convergence --fine            # l0 = 0.0075 and 0.005 at dt = 5e-4 s: ~15 min on 2 cores
   python -m benchmarks.convergence --ensemble        # f1 over 4 seeds per l0 (0.02 ... 0.005), and perturbed runs: ~20 min
+  python -m benchmarks.convergence --sway-ensemble  # the small forced sway at 0.8 / 1.0 / 1.5 Hz over 3 seeds: ~8 min
 
 Writes benchmarks/results/convergence-<new|old>[-quick|-tilts].json and prints a markdown table.
 ``--tilts``: the free decay from 0.025 / 0.05 / 0.1 rad at l0 = 0.01 (seed 12345), from 0.025 rad at
@@ -136,16 +137,17 @@ def rest(tank, old, spacing=0.01):
             "wall_s": wall, "error": err}
 
 
-def forced_small(frequency, old, t_end, spacing=0.01):
+def forced_small(frequency, old, t_end, spacing=0.01, seed=12345):
     from analysis.linear import force_amplitude
     amp = 0.005
-    cfg = _cfg(CYL, {"spacing": spacing, "dt": 5e-4, "t_end": t_end},
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": 5e-4, "t_end": t_end, "seed": seed},
                {"amplitude": amp, "frequency": frequency, "ramp_periods": 3.0}, old)
     sim, a, wall, err = _run(cfg)
     from analysis.peaks import harmonic_amplitude
     measured = harmonic_amplitude(a["time"], a["force"][:, 1], frequency, _linear_f1(0.5), t_start=0.5 * t_end)
     theory = float(force_amplitude({"tank": CYL}, frequency, amp))
-    return {"kind": "forced_small", "spacing": spacing, "frequency": frequency, "amplitude": amp, "force_amplitude_n": measured,
+    return {"kind": "forced_small", "spacing": spacing, "seed": seed, "frequency": frequency, "amplitude": amp,
+            "force_amplitude_n": measured,
             "linear_force_amplitude_n": theory, "force_error": measured / theory - 1, "wall_s": wall, "error": err}
 
 
@@ -298,10 +300,14 @@ def main(argv=None) -> int:
     ap.add_argument("--fine", action="store_true", help="the l0 = 0.01 targets at 0.0075 and 0.005, dt = 5e-4 s")
     ap.add_argument("--ensemble", action="store_true", help="f1 and zeta over seeds at every spacing, dt = 5e-4 s, "
                     "and the l0 = 0.01 decay under rounding-sized perturbations")
+    ap.add_argument("--sway-ensemble", action="store_true", help="the small forced sway (A = 5 mm, 0.8 / 1.0 / 1.5 Hz, "
+                    "l0 = 0.01, 10 s) over three seeds")
     args = ap.parse_args(argv)
     old = args.old
     if args.ensemble:
         return ensemble_study(args.jobs, old)
+    if args.sway_ensemble:
+        return sway_ensemble_study(args.jobs, old)
     if args.tilts:
         return tilt_study(args.jobs, old)
     if args.fine:
@@ -357,6 +363,24 @@ def ensemble_study(jobs: int, old: bool) -> int:
     tasks.sort(key=lambda t: t[1]["spacing"])     # the longest first
     rows = run_tasks(tasks, jobs)
     return write_result(("old" if old else "new") + "-ensemble", rows, summarise_ensemble(rows))
+
+
+def sway_ensemble_study(jobs: int, old: bool) -> int:
+    """The small forced sway against linear theory over three seeds (one run is one draw, as for f1)."""
+    tasks = [("forced_small", {"frequency": f, "old": old, "t_end": 10.0, "seed": k})
+             for f in (0.8, 1.0, 1.5) for k in ENSEMBLE_SEEDS[:3]]
+    rows = run_tasks(tasks, jobs)
+    lines = ["| f [Hz] | theory [N] | force amplitude, each seed (12345 / 1 / 2) [N] | error, each seed | mean error | "
+             "standard deviation |", "| --- | --- | --- | --- | --- | --- |"]
+    for f in (0.8, 1.0, 1.5):
+        g = [r for r in rows if r.get("frequency") == f and r.get("error") is None]
+        if not g:
+            continue
+        e = np.array([r["force_error"] for r in g])
+        lines.append(f"| {f} | {g[0]['linear_force_amplitude_n']:.2f} | {' / '.join(format(r['force_amplitude_n'], '.2f') for r in g)} | "
+                     f"{' / '.join(f'{100 * x:+.1f}' for x in e)} % | {100 * e.mean():+.1f} % | "
+                     f"{100 * (np.std(e, ddof=1) if e.size > 1 else float('nan')):.1f} % |")
+    return write_result(("old" if old else "new") + "-sway-ensemble", rows, "\n".join(lines))
 
 
 def summarise_ensemble(rows) -> str:
