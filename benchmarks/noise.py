@@ -50,13 +50,21 @@ OPTIONS = {
 SEEDS = (12345, 1, 2)
 
 
-def forced(option, seed, t_end=10.0, amplitude=0.015):
+REFERENCE_AMPLITUDE = 0.015   # [m]
+
+
+def forced_kind(amplitude) -> str:
+    """A forced row's kind: 'forced' at the reference amplitude, 'gentle' otherwise (--gentle)."""
+    return "forced" if amplitude == REFERENCE_AMPLITUDE else "gentle"
+
+
+def forced(option, seed, t_end=10.0, amplitude=REFERENCE_AMPLITUDE):
     from analysis.peaks import lowpass, peak_force
     cfg = _cfg(CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": t_end, "seed": seed, **OPTIONS[option]},
                {"amplitude": amplitude, "frequency": 1.2}, False)
     sim, a, wall, err = _run(cfg)
     t = a["time"]
-    row = {"kind": "forced" if amplitude == 0.015 else "gentle", "option": option, "seed": seed, "amplitude_m": amplitude,
+    row = {"kind": forced_kind(amplitude), "option": option, "seed": seed, "amplitude_m": amplitude,
            "wall_s": wall, "error": err,
            "cg_iterations": float(np.mean(a["cg_iterations"]))}
     for key, name in (("force", "wall"), ("force_momentum", "momentum")):
@@ -136,7 +144,7 @@ def one(task):
     try:
         return {"forced": forced, "decay": free_decay, "flow": flow}[fn](**kwargs)
     except Exception as exc:   # noqa: BLE001 -- a failed run is a result too
-        kind = "gentle" if fn == "forced" and kwargs.get("amplitude", 0.015) != 0.015 else fn
+        kind = forced_kind(kwargs.get("amplitude", REFERENCE_AMPLITUDE)) if fn == "forced" else fn
         return {"kind": kind, **kwargs, "error": f"{type(exc).__name__}: {exc}"}
 
 

@@ -3,7 +3,7 @@ NumPy backend) for test_reference_case_is_unchanged.
 
 A particle run amplifies rounding: the same code on another CPU or library build (another SIMD width in
 NumPy's sums, another BLAS kernel) agrees with the stored series to 1e-10 for the first 25 ms, then parts
-(tests/make_reference.py's fingerprint tells such builds apart).  So two kinds of file:
+(:func:`rounding_fingerprint` tells such builds apart).  So two kinds of file:
 
 * ``reference_2d_1.2hz.npz``, the canonical series, written at the last deliberate change of the physics;
   every machine compares its first 25 ms with it;
