@@ -331,3 +331,28 @@ def phase_locked_noise(time, force, frequency, *, cutoff_factor=4.0, t_start=0.0
     locked = min(max(locked, 0.0), total)
     return {"noise": math.sqrt(total), "phase_locked": math.sqrt(locked), "not_locked": math.sqrt(total - locked),
             "periods": periods}
+
+
+def band_rms(time, signal, edges, *, t_start=0.0) -> list[float]:
+    """The rms of ``signal`` [its units] in each frequency band [edges[k], edges[k+1]) [Hz], from t_start on.
+
+    The samples (uniform in time, as the series' interval means are) from ``t_start`` on, less their
+    mean, go through a real FFT; by Parseval the band's share of mean(x^2) is the sum of its
+    one-sided power.  So the bands' squares add up to the variance of what they cover, and a sine of
+    amplitude a at a frequency inside a band shows there as a / sqrt(2) (leaving the rest near zero
+    when the window holds whole periods of it).  Bands above the Nyquist frequency are 0.
+    """
+    t = np.asarray(time, float).ravel()
+    x = np.asarray(signal, float).ravel()
+    m = (t >= t_start) & np.isfinite(x)
+    t, x = t[m], x[m]
+    if x.size < 4:
+        return [math.nan] * (len(edges) - 1)
+    x = x - x.mean()
+    spec = np.fft.rfft(x)
+    freq = np.fft.rfftfreq(x.size, float(np.median(np.diff(t))))
+    power = np.abs(spec) ** 2 / x.size ** 2
+    power[1:] *= 2.0                        # one-sided: the negative frequencies' half
+    if x.size % 2 == 0:
+        power[-1] /= 2.0                    # the Nyquist bin has no twin
+    return [float(math.sqrt(power[(freq >= lo) & (freq < hi)].sum())) for lo, hi in zip(edges[:-1], edges[1:])]

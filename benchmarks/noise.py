@@ -30,6 +30,13 @@ repeat, and harmonics of the response above 4 f) and how much does not (particle
 cycle-to-cycle variation): analysis.peaks.phase_locked_noise over t >= 2 s of 10-s runs, for the reference
 case (A = 15 mm, 1.2 Hz) at l0 = 0.01 (three seeds), 0.0075 (two) and 0.005 (one), the gentle A = 2 mm and
 A = 15 mm at 1.0 Hz.  Writes benchmarks/results/noise-phase-split.json (~25 min on 2 cores).
+
+``--bands`` asks where in frequency the reference case's noise lies and which bands fall with l0 or move
+with dt: the wall force recorded as 1-ms means, its residual above the 4 f low-pass split into bands
+(4.8-10-20-50-100-500 Hz, analysis.peaks.band_rms), at l0 = 0.01 and 0.0075 (two seeds each) and 0.005,
+and at l0 = 0.01 with dt = 2.5e-4 and 1e-3 s; beside it the per-period maxima of the force low-passed at
+4 f and at 20 Hz (mean and standard deviation: how far the impacts vary from period to period).
+Writes benchmarks/results/noise-bands.json (~25 min on 2 cores).
 """
 
 from __future__ import annotations
@@ -138,6 +145,59 @@ def phase_split(amplitude, frequency, spacing, seed, t_end=10.0, t_from=2.0):
     return row
 
 
+BANDS = [(0.01, 5e-4, 12345), (0.01, 5e-4, 1), (0.0075, 5e-4, 12345), (0.0075, 5e-4, 1), (0.005, 5e-4, 12345),
+         (0.01, 2.5e-4, 12345), (0.01, 1e-3, 12345)]   # (l0 [m], dt [s], seed): the reference case over l0 and dt
+BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
+
+
+def bands(spacing, dt, seed, t_end=10.0, t_from=2.0, frequency=1.2, amplitude=REFERENCE_AMPLITUDE):
+    """The reference case's noise by frequency band, and the spread of its impacts from period to period.
+
+    The force is recorded as 1-ms interval means (so every band up to 500 Hz is there); the issue's noise is
+    also computed from 10-ms means, the series' default sampling.  Band rms: analysis.peaks.band_rms of
+    the wall force less its 4 f low-pass over t >= t_from.  Per-period maxima of the force low-passed at
+    4 f (the peak's definition) and at 20 Hz (what a load cell of that bandwidth would read): mean and
+    standard deviation over the periods from t_from on."""
+    from analysis.peaks import band_rms, lowpass, peak_force, period_maxima
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": dt, "adaptive_dt": True, "t_end": t_end, "seed": seed},
+               {"amplitude": amplitude, "frequency": frequency}, False, interval=0.001)
+    sim, a, wall, err = _run(cfg)
+    t, fy = a["time"], a["force"][:, 1]
+    n = len(t) // 10 * 10
+    t10, f10 = t[:n].reshape(-1, 10).mean(1), fy[:n].reshape(-1, 10).mean(1)
+    late10 = t10 >= t_from
+    row = {"kind": "bands", "spacing_m": spacing, "dt_s": dt, "seed": seed, "t_from": t_from, "wall_s": wall,
+           "error": err, "min_sampled_dt_s": float(np.min(a["dt"])), "band_edges_hz": list(BAND_EDGES),
+           "peak_n": peak_force(t10, f10, frequency)}
+    row["noise_10ms_n"] = float(np.sqrt(np.mean((f10 - lowpass(t10, f10, 4 * frequency))[late10] ** 2)))
+    residual = fy - lowpass(t, fy, 4 * frequency)
+    row["noise_1ms_n"] = float(np.sqrt(np.mean(residual[t >= t_from] ** 2)))
+    row["band_rms_n"] = band_rms(t, residual, BAND_EDGES, t_start=t_from)
+    skip = int(np.ceil(t_from * frequency))
+    for name, cutoff in (("4f", 4.0), ("20hz", 20.0 / frequency)):
+        mx = period_maxima(t, fy, frequency, skip_periods=skip, cutoff_factor=cutoff)
+        row[f"period_max_{name}_mean_n"], row[f"period_max_{name}_sd_n"] = float(np.nanmean(mx)), float(np.nanstd(mx))
+    return row
+
+
+def summarise_bands(rows) -> str:
+    edges = BAND_EDGES
+    out = ["| l0 [m] | dt [s] | seed | peak [N] | noise, 10-ms means [N] | noise / peak | noise, 1-ms means [N] | " +
+           " | ".join(f"{lo:g}-{hi:g} Hz [N]" for lo, hi in zip(edges[:-1], edges[1:])) +
+           " | per-period maxima, 4f low-pass: mean (SD) [N] | 20 Hz low-pass: mean (SD) [N] |",
+           "| --- " * (9 + len(edges) - 1) + "|"]
+    for r in rows:
+        if r.get("peak_n") is None:
+            out.append(f"| {r['spacing']} | {r['dt']} | {r['seed']} | failed: {r.get('error')} |")
+            continue
+        out.append(f"| {r['spacing_m']} | {r['dt_s']:g} | {r['seed']} | {r['peak_n']:.1f} | {r['noise_10ms_n']:.1f} | "
+                   f"{100 * r['noise_10ms_n'] / r['peak_n']:.1f} % | {r['noise_1ms_n']:.1f} | " +
+                   " | ".join(f"{v:.1f}" for v in r["band_rms_n"]) +
+                   f" | {r['period_max_4f_mean_n']:.0f} ({r['period_max_4f_sd_n']:.0f}) | "
+                   f"{r['period_max_20hz_mean_n']:.0f} ({r['period_max_20hz_sd_n']:.0f}) |")
+    return "\n".join(out)
+
+
 def summarise_splits(rows) -> str:
     out = ["| A [mm] | f [Hz] | l0 [m] | seed | peak [N] | noise [N] | phase-locked [N] | not locked [N] | "
            "noise / peak | not locked / peak | momentum force: noise / phase-locked / not locked [N] |",
@@ -190,7 +250,7 @@ def free_decay(option, seed):
 def one(task):
     fn, kwargs = task
     try:
-        return {"forced": forced, "decay": free_decay, "flow": flow, "split": phase_split}[fn](**kwargs)
+        return {"forced": forced, "decay": free_decay, "flow": flow, "split": phase_split, "bands": bands}[fn](**kwargs)
     except Exception as exc:   # noqa: BLE001 -- a failed run is a result too
         kind = forced_kind(kwargs.get("amplitude", REFERENCE_AMPLITUDE)) if fn == "forced" else fn
         return {"kind": kind, **kwargs, "error": f"{type(exc).__name__}: {exc}"}
@@ -228,8 +288,20 @@ def main(argv=None) -> int:
     ap.add_argument("--keep", action="store_true", help="with --flows: keep the rows of noise-flows.json already there "
                     "(same A, f, l0) and run only the others")
     ap.add_argument("--phase-split", action="store_true", help="split the noise into its phase-locked part and the rest")
+    ap.add_argument("--bands", action="store_true", help="the reference case's noise by frequency band, over l0 and dt")
     args = ap.parse_args(argv)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    if args.bands:
+        todo = sorted(BANDS, key=lambda c: (c[0], c[1]))   # the finest first
+        rows = [{**r, "commit": commit} for r in run_tasks(
+            [("bands", {"spacing": sp, "dt": dt, "seed": k}) for sp, dt, k in todo], args.jobs, one)]
+        rows.sort(key=lambda r: (-r.get("spacing_m", r.get("spacing")), -r.get("dt_s", r.get("dt")), r["seed"] != 12345))
+        table = summarise_bands(rows)
+        path = ROOT / "benchmarks" / "results" / "noise-bands.json"
+        path.write_text(json.dumps({"benchmark": "noise --bands", "commit": commit, "date": time.strftime("%Y-%m-%d"),
+                                    "rows": rows, "table": table}, indent=1, default=float))
+        print("\n" + table + f"\n\nwrote {path}")
+        return 0
     if args.phase_split:
         todo = sorted(SPLITS, key=lambda c: c[2])   # the finest first
         rows = [{**r, "commit": commit} for r in run_tasks(

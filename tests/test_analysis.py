@@ -336,3 +336,20 @@ def test_phase_locked_noise_splits_impacts_from_noise():
     only_pulse = phase_locked_noise(t, base + pulse, f, t_start=2.0)
     assert only_pulse["not_locked"] < 0.2 * only_pulse["noise"]
     assert math.isnan(phase_locked_noise(t[:300], base[:300], f)["noise"])   # under 3 periods
+
+
+def test_band_rms_puts_each_sine_in_its_band():
+    from analysis.peaks import band_rms
+    t = np.arange(0.0, 10.0, 1e-3)
+    rng = np.random.default_rng(3)
+    x = 5.0 + 3.0 * np.sin(2 * np.pi * 7.0 * t) + 2.0 * np.sin(2 * np.pi * 30.0 * t + 1.0)
+    low, mid, high = band_rms(t, x, [4.8, 10.0, 20.0, 50.0])
+    assert low == pytest.approx(3.0 / math.sqrt(2), rel=1e-6)
+    assert mid < 1e-9
+    assert high == pytest.approx(2.0 / math.sqrt(2), rel=1e-6)
+    # with noise: the bands' squares add up to the variance of the window (Parseval), whatever the content
+    y = x + rng.standard_normal(t.size)
+    edges = [0.0, 4.8, 20.0, 100.0, 600.0]
+    parts = band_rms(t, y, edges, t_start=2.0)
+    assert sum(p * p for p in parts) == pytest.approx(np.var(y[t >= 2.0]), rel=1e-9)
+    assert band_rms(t, y, [600.0, 700.0]) == [0.0]          # above the Nyquist frequency
