@@ -34,9 +34,9 @@ A = 15 mm at 1.0 Hz.  Writes benchmarks/results/noise-phase-split.json (~25 min 
 ``--bands`` asks where in frequency the reference case's noise lies and which bands fall with l0 or move
 with dt: the wall force recorded as 1-ms means, its residual above the 4 f low-pass split into bands
 (4.8-10-20-50-100-500 Hz, analysis.peaks.band_rms), at l0 = 0.01 and 0.0075 (two seeds each) and 0.005,
-and at l0 = 0.01 with dt = 2.5e-4 and 1e-3 s; beside it the per-period maxima of the force low-passed at
+at l0 = 0.01 with dt = 2.5e-4 and 1e-3 s, and with dt = 0.05 l0 at 0.0075 and 0.005; beside it the per-period maxima of the force low-passed at
 4 f and at 20 Hz (mean and standard deviation: how far the impacts vary from period to period).
-Writes benchmarks/results/noise-bands.json (~25 min on 2 cores).
+Writes benchmarks/results/noise-bands.json (~45 min on 2 cores; ``--keep`` runs only the rows not in it yet).
 """
 
 from __future__ import annotations
@@ -146,7 +146,9 @@ def phase_split(amplitude, frequency, spacing, seed, t_end=10.0, t_from=2.0):
 
 
 BANDS = [(0.01, 5e-4, 12345), (0.01, 5e-4, 1), (0.0075, 5e-4, 12345), (0.0075, 5e-4, 1), (0.005, 5e-4, 12345),
-         (0.01, 2.5e-4, 12345), (0.01, 1e-3, 12345)]   # (l0 [m], dt [s], seed): the reference case over l0 and dt
+         (0.01, 2.5e-4, 12345), (0.01, 1e-3, 12345), (0.0075, 3.75e-4, 12345), (0.005, 2.5e-4, 12345)]
+# (l0 [m], dt [s], seed): the reference case over l0 at the reference step, over dt at l0 = 0.01, and with dt
+# refined with l0 (dt = 0.05 l0)
 BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
 
 
@@ -285,19 +287,23 @@ def main(argv=None) -> int:
     ap.add_argument("--gentle", action="store_true", help="also the gentle flow, A = 2 mm at 1.2 Hz (first seed)")
     ap.add_argument("--label", default="", help="write noise-options-LABEL.json instead of noise-options.json")
     ap.add_argument("--flows", action="store_true", help="the defaults' noise against amplitude and frequency")
-    ap.add_argument("--keep", action="store_true", help="with --flows: keep the rows of noise-flows.json already there "
-                    "(same A, f, l0) and run only the others")
+    ap.add_argument("--keep", action="store_true", help="with --flows (--bands): keep the rows of noise-flows.json "
+                    "(noise-bands.json) already there (same A, f, l0; same l0, dt, seed) and run only the others")
     ap.add_argument("--phase-split", action="store_true", help="split the noise into its phase-locked part and the rest")
     ap.add_argument("--bands", action="store_true", help="the reference case's noise by frequency band, over l0 and dt")
     args = ap.parse_args(argv)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     if args.bands:
-        todo = sorted(BANDS, key=lambda c: (c[0], c[1]))   # the finest first
-        rows = [{**r, "commit": commit} for r in run_tasks(
-            [("bands", {"spacing": sp, "dt": dt, "seed": k}) for sp, dt, k in todo], args.jobs, one)]
-        rows.sort(key=lambda r: (-r.get("spacing_m", r.get("spacing")), -r.get("dt_s", r.get("dt")), r["seed"] != 12345))
-        table = summarise_bands(rows)
         path = ROOT / "benchmarks" / "results" / "noise-bands.json"
+        key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"])   # noqa: E731
+        kept = [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] \
+            if args.keep and path.exists() else []
+        done = {key(r) for r in kept}
+        todo = sorted((c for c in BANDS if c not in done), key=lambda c: (c[0], c[1]))   # the finest first
+        rows = kept + [{**r, "commit": commit} for r in run_tasks(
+            [("bands", {"spacing": sp, "dt": dt, "seed": k}) for sp, dt, k in todo], args.jobs, one)]
+        rows.sort(key=lambda r: (-key(r)[0], -key(r)[1], r["seed"] != 12345))
+        table = summarise_bands(rows)
         path.write_text(json.dumps({"benchmark": "noise --bands", "commit": commit, "date": time.strftime("%Y-%m-%d"),
                                     "rows": rows, "table": table}, indent=1, default=float))
         print("\n" + table + f"\n\nwrote {path}")
