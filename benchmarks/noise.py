@@ -34,7 +34,8 @@ A = 15 mm at 1.0 Hz.  Writes benchmarks/results/noise-phase-split.json (~25 min 
 ``--bands`` asks where in frequency the reference case's noise lies and which bands fall with l0 or move
 with dt: the wall force recorded as 1-ms means, its residual above the 4 f low-pass split into bands
 (4.8-10-20-50-100-500 Hz, analysis.peaks.band_rms), at l0 = 0.01 and 0.0075 (two seeds each) and 0.005,
-at l0 = 0.01 with dt = 2.5e-4 and 1e-3 s, and with dt = 0.05 l0 at 0.0075 and 0.005; beside it the per-period maxima of the force low-passed at
+at l0 = 0.01 with dt = 1.25e-4, 2.5e-4 and 1e-3 s (the last two also with the shifting coefficient scaled with dt, so that the
+shifting per second is the reference step's), and with dt = 0.05 l0 at 0.0075 and 0.005; beside it the per-period maxima of the force low-passed at
 4 f and at 20 Hz (mean and standard deviation: how far the impacts vary from period to period).
 Writes benchmarks/results/noise-bands.json (~45 min on 2 cores; ``--keep`` runs only the rows not in it yet).
 """
@@ -145,14 +146,17 @@ def phase_split(amplitude, frequency, spacing, seed, t_end=10.0, t_from=2.0):
     return row
 
 
-BANDS = [(0.01, 5e-4, 12345), (0.01, 5e-4, 1), (0.0075, 5e-4, 12345), (0.0075, 5e-4, 1), (0.005, 5e-4, 12345),
-         (0.01, 2.5e-4, 12345), (0.01, 1e-3, 12345), (0.0075, 3.75e-4, 12345), (0.005, 2.5e-4, 12345)]
-# (l0 [m], dt [s], seed): the reference case over l0 at the reference step, over dt at l0 = 0.01, and with dt
-# refined with l0 (dt = 0.05 l0)
+BANDS = [(0.01, 5e-4, 12345, ()), (0.01, 5e-4, 1, ()), (0.0075, 5e-4, 12345, ()), (0.0075, 5e-4, 1, ()),
+         (0.005, 5e-4, 12345, ()), (0.01, 2.5e-4, 12345, ()), (0.01, 1e-3, 12345, ()), (0.0075, 3.75e-4, 12345, ()),
+         (0.005, 2.5e-4, 12345, ()), (0.01, 1.25e-4, 12345, ()),
+         (0.01, 2.5e-4, 12345, (("shifting_coefficient", 0.05),)), (0.01, 1e-3, 12345, (("shifting_coefficient", 0.2),))]
+# (l0 [m], dt [s], seed, numerics overrides): the reference case over l0 at the reference step, over dt at
+# l0 = 0.01, with dt refined with l0 (dt = 0.05 l0), and over dt with the shifting per second held (the
+# shift is A l0^2 <grad 1> per step: A / dt per second)
 BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
 
 
-def bands(spacing, dt, seed, t_end=10.0, t_from=2.0, frequency=1.2, amplitude=REFERENCE_AMPLITUDE):
+def bands(spacing, dt, seed, overrides=(), t_end=10.0, t_from=2.0, frequency=1.2, amplitude=REFERENCE_AMPLITUDE):
     """The reference case's noise by frequency band, and the spread of its impacts from period to period.
 
     The force is recorded as 1-ms interval means (so every band up to 500 Hz is there); the issue's noise is
@@ -161,14 +165,15 @@ def bands(spacing, dt, seed, t_end=10.0, t_from=2.0, frequency=1.2, amplitude=RE
     4 f (the peak's definition) and at 20 Hz (what a load cell of that bandwidth would read): mean and
     standard deviation over the periods from t_from on."""
     from analysis.peaks import band_rms, lowpass, peak_force, period_maxima
-    cfg = _cfg(CYL, {"spacing": spacing, "dt": dt, "adaptive_dt": True, "t_end": t_end, "seed": seed},
+    cfg = _cfg(CYL, {"spacing": spacing, "dt": dt, "adaptive_dt": True, "t_end": t_end, "seed": seed, **dict(overrides)},
                {"amplitude": amplitude, "frequency": frequency}, False, interval=0.001)
     sim, a, wall, err = _run(cfg)
     t, fy = a["time"], a["force"][:, 1]
     n = len(t) // 10 * 10
     t10, f10 = t[:n].reshape(-1, 10).mean(1), fy[:n].reshape(-1, 10).mean(1)
     late10 = t10 >= t_from
-    row = {"kind": "bands", "spacing_m": spacing, "dt_s": dt, "seed": seed, "t_from": t_from, "wall_s": wall,
+    row = {"kind": "bands", "spacing_m": spacing, "dt_s": dt, "seed": seed, "overrides": dict(overrides),
+           "t_from": t_from, "wall_s": wall,
            "error": err, "min_sampled_dt_s": float(np.min(a["dt"])), "band_edges_hz": list(BAND_EDGES),
            "peak_n": peak_force(t10, f10, frequency)}
     row["noise_10ms_n"] = float(np.sqrt(np.mean((f10 - lowpass(t10, f10, 4 * frequency))[late10] ** 2)))
@@ -184,15 +189,16 @@ def bands(spacing, dt, seed, t_end=10.0, t_from=2.0, frequency=1.2, amplitude=RE
 
 def summarise_bands(rows) -> str:
     edges = BAND_EDGES
-    out = ["| l0 [m] | dt [s] | seed | peak [N] | noise, 10-ms means [N] | noise / peak | noise, 1-ms means [N] | " +
+    out = ["| l0 [m] | dt [s] | seed | options | peak [N] | noise, 10-ms means [N] | noise / peak | noise, 1-ms means [N] | " +
            " | ".join(f"{lo:g}-{hi:g} Hz [N]" for lo, hi in zip(edges[:-1], edges[1:])) +
            " | per-period maxima, 4f low-pass: mean (SD) [N] | 20 Hz low-pass: mean (SD) [N] |",
-           "| --- " * (9 + len(edges) - 1) + "|"]
+           "| --- " * (10 + len(edges) - 1) + "|"]
     for r in rows:
         if r.get("peak_n") is None:
-            out.append(f"| {r['spacing']} | {r['dt']} | {r['seed']} | failed: {r.get('error')} |")
+            out.append(f"| {r['spacing']} | {r['dt']} | {r['seed']} | {dict(r.get('overrides', ()))} | failed: {r.get('error')} |")
             continue
-        out.append(f"| {r['spacing_m']} | {r['dt_s']:g} | {r['seed']} | {r['peak_n']:.1f} | {r['noise_10ms_n']:.1f} | "
+        opts = ", ".join(f"{k} = {v:g}" for k, v in r.get("overrides", {}).items()) or "defaults"
+        out.append(f"| {r['spacing_m']} | {r['dt_s']:g} | {r['seed']} | {opts} | {r['peak_n']:.1f} | {r['noise_10ms_n']:.1f} | "
                    f"{100 * r['noise_10ms_n'] / r['peak_n']:.1f} % | {r['noise_1ms_n']:.1f} | " +
                    " | ".join(f"{v:.1f}" for v in r["band_rms_n"]) +
                    f" | {r['period_max_4f_mean_n']:.0f} ({r['period_max_4f_sd_n']:.0f}) | "
@@ -295,14 +301,15 @@ def main(argv=None) -> int:
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     if args.bands:
         path = ROOT / "benchmarks" / "results" / "noise-bands.json"
-        key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"])   # noqa: E731
+        key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"],   # noqa: E731
+                         tuple(sorted(dict(r.get("overrides", ())).items())))
         kept = [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] \
             if args.keep and path.exists() else []
         done = {key(r) for r in kept}
         todo = sorted((c for c in BANDS if c not in done), key=lambda c: (c[0], c[1]))   # the finest first
         rows = kept + [{**r, "commit": commit} for r in run_tasks(
-            [("bands", {"spacing": sp, "dt": dt, "seed": k}) for sp, dt, k in todo], args.jobs, one)]
-        rows.sort(key=lambda r: (-key(r)[0], -key(r)[1], r["seed"] != 12345))
+            [("bands", {"spacing": sp, "dt": dt, "seed": k, "overrides": o}) for sp, dt, k, o in todo], args.jobs, one)]
+        rows.sort(key=lambda r: (-key(r)[0], bool(key(r)[3]), -key(r)[1], r["seed"] != 12345))
         table = summarise_bands(rows)
         path.write_text(json.dumps({"benchmark": "noise --bands", "commit": commit, "date": time.strftime("%Y-%m-%d"),
                                     "rows": rows, "table": table}, indent=1, default=float))
