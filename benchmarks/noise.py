@@ -35,9 +35,10 @@ A = 15 mm at 1.0 Hz.  Writes benchmarks/results/noise-phase-split.json (~25 min 
 with dt: the wall force recorded as 1-ms means, its residual above the 4 f low-pass split into bands
 (4.8-10-20-50-100-500 Hz, analysis.peaks.band_rms), at l0 = 0.01 and 0.0075 (two seeds each) and 0.005,
 at l0 = 0.01 with dt = 1.25e-4, 2.5e-4 and 1e-3 s (each also with the shifting coefficient scaled with dt, so that the
-shifting per second is the reference step's), and with dt = 0.05 l0 at 0.0075 and 0.005; beside it the per-period maxima of the force low-passed at
+shifting per second is the reference step's), with dt = 0.05 l0 at 0.0075 and 0.005, and at dt = 1.25e-4 s
+at all three spacings; beside it the per-period maxima of the force low-passed at
 4 f and at 20 Hz (mean and standard deviation: how far the impacts vary from period to period).
-Writes benchmarks/results/noise-bands.json (~70 min on 2 cores; ``--keep`` runs only the rows not in it yet).
+Writes benchmarks/results/noise-bands.json (~110 min on 2 cores; ``--keep`` runs only the rows not in it yet).
 """
 
 from __future__ import annotations
@@ -150,10 +151,11 @@ BANDS = [(0.01, 5e-4, 12345, ()), (0.01, 5e-4, 1, ()), (0.0075, 5e-4, 12345, ())
          (0.005, 5e-4, 12345, ()), (0.01, 2.5e-4, 12345, ()), (0.01, 1e-3, 12345, ()), (0.0075, 3.75e-4, 12345, ()),
          (0.005, 2.5e-4, 12345, ()), (0.01, 1.25e-4, 12345, ()),
          (0.01, 2.5e-4, 12345, (("shifting_coefficient", 0.05),)), (0.01, 1e-3, 12345, (("shifting_coefficient", 0.2),)),
-         (0.01, 1.25e-4, 12345, (("shifting_coefficient", 0.025),))]
+         (0.01, 1.25e-4, 12345, (("shifting_coefficient", 0.025),)),
+         (0.01, 1.25e-4, 1, ()), (0.0075, 1.25e-4, 12345, ()), (0.005, 1.25e-4, 12345, ())]
 # (l0 [m], dt [s], seed, numerics overrides): the reference case over l0 at the reference step, over dt at
-# l0 = 0.01, with dt refined with l0 (dt = 0.05 l0), and over dt with the shifting per second held (the
-# shift is A l0^2 <grad 1> per step: A / dt per second)
+# l0 = 0.01, with dt refined with l0 (dt = 0.05 l0), over dt with the shifting per second held (the
+# shift is A l0^2 <grad 1> per step: A / dt per second), and over l0 at dt = 1.25e-4 s
 BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
 
 
