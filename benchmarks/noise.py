@@ -35,10 +35,11 @@ A = 15 mm at 1.0 Hz.  Writes benchmarks/results/noise-phase-split.json (~25 min 
 with dt: the wall force recorded as 1-ms means, its residual above the 4 f low-pass split into bands
 (4.8-10-20-50-100-500 Hz, analysis.peaks.band_rms), at l0 = 0.01 and 0.0075 (two seeds each) and 0.005,
 at l0 = 0.01 with dt = 1.25e-4, 2.5e-4 and 1e-3 s (each also with the shifting coefficient scaled with dt, so that the
-shifting per second is the reference step's), with dt = 0.05 l0 at 0.0075 and 0.005, and at dt = 1.25e-4 s
+shifting per second is the reference step's, and the last two with the density term's weight gamma = dt / 0.05 s,
+so that its rate is the reference step's), with dt = 0.05 l0 at 0.0075 and 0.005, and at dt = 1.25e-4 s
 at all three spacings; beside it the per-period maxima of the force low-passed at
 4 f and at 20 Hz (mean and standard deviation: how far the impacts vary from period to period).
-Writes benchmarks/results/noise-bands.json (~110 min on 2 cores; ``--keep`` runs only the rows not in it yet).
+Writes benchmarks/results/noise-bands.json (~2 h on 2 cores; ``--keep`` runs only the rows not in it yet).
 """
 
 from __future__ import annotations
@@ -152,10 +153,13 @@ BANDS = [(0.01, 5e-4, 12345, ()), (0.01, 5e-4, 1, ()), (0.0075, 5e-4, 12345, ())
          (0.005, 2.5e-4, 12345, ()), (0.01, 1.25e-4, 12345, ()),
          (0.01, 2.5e-4, 12345, (("shifting_coefficient", 0.05),)), (0.01, 1e-3, 12345, (("shifting_coefficient", 0.2),)),
          (0.01, 1.25e-4, 12345, (("shifting_coefficient", 0.025),)),
-         (0.01, 1.25e-4, 1, ()), (0.0075, 1.25e-4, 12345, ()), (0.005, 1.25e-4, 12345, ())]
+         (0.01, 1.25e-4, 1, ()), (0.0075, 1.25e-4, 12345, ()), (0.005, 1.25e-4, 12345, ()),
+         (0.01, 2.5e-4, 12345, (("density_relaxation_time", 0.05),)),
+         (0.01, 1.25e-4, 12345, (("density_relaxation_time", 0.05),))]
 # (l0 [m], dt [s], seed, numerics overrides): the reference case over l0 at the reference step, over dt at
 # l0 = 0.01, with dt refined with l0 (dt = 0.05 l0), over dt with the shifting per second held (the
-# shift is A l0^2 <grad 1> per step: A / dt per second), and over l0 at dt = 1.25e-4 s
+# shift is A l0^2 <grad 1> per step: A / dt per second), over l0 at dt = 1.25e-4 s, and over dt with the
+# density term's rate held (gamma = dt / 0.05 s instead of 0.01 per step)
 BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
 
 
@@ -200,7 +204,7 @@ def summarise_bands(rows) -> str:
         if r.get("peak_n") is None:
             out.append(f"| {r['spacing']} | {r['dt']} | {r['seed']} | {dict(r.get('overrides', ()))} | failed: {r.get('error')} |")
             continue
-        opts = ", ".join(f"{k} = {v:g}" for k, v in r.get("overrides", {}).items()) or "defaults"
+        opts = ", ".join(f"{k} = {v:g}" for k, v in (r.get("overrides") or {}).items()) or "defaults"
         out.append(f"| {r['spacing_m']} | {r['dt_s']:g} | {r['seed']} | {opts} | {r['peak_n']:.1f} | {r['noise_10ms_n']:.1f} | "
                    f"{100 * r['noise_10ms_n'] / r['peak_n']:.1f} % | {r['noise_1ms_n']:.1f} | " +
                    " | ".join(f"{v:.1f}" for v in r["band_rms_n"]) +
