@@ -292,6 +292,20 @@ def summarise(rows, options) -> str:
     return "\n".join(out)
 
 
+def kept_rows(path, keep: bool) -> list:
+    """With ``keep``: the rows of an earlier result file that ran without error (``--keep``), else none."""
+    return [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] if keep and path.exists() else []
+
+
+def write_noise_result(name: str, benchmark: str, commit: str, rows: list, table: str, **extra) -> int:
+    """benchmarks/results/<name>.json with the commit and date; prints the table."""
+    path = ROOT / "benchmarks" / "results" / f"{name}.json"
+    path.write_text(json.dumps({"benchmark": benchmark, "commit": commit, "date": time.strftime("%Y-%m-%d"), **extra,
+                                "rows": rows, "table": table}, indent=1, default=float))
+    print("\n" + table + f"\n\nwrote {path}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
@@ -307,61 +321,38 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     if args.bands:
-        path = ROOT / "benchmarks" / "results" / "noise-bands.json"
         key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"],   # noqa: E731
                          tuple(sorted(dict(r.get("overrides", ())).items())))
-        kept = [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] \
-            if args.keep and path.exists() else []
+        kept = kept_rows(ROOT / "benchmarks" / "results" / "noise-bands.json", args.keep)
         done = {key(r) for r in kept}
         todo = sorted((c for c in BANDS if c not in done), key=lambda c: (c[0], c[1]))   # the finest first
         rows = kept + [{**r, "commit": commit} for r in run_tasks(
             [("bands", {"spacing": sp, "dt": dt, "seed": k, "overrides": o}) for sp, dt, k, o in todo], args.jobs, one)]
         rows.sort(key=lambda r: (-key(r)[0], bool(key(r)[3]), -key(r)[1], r["seed"] != 12345))
-        table = summarise_bands(rows)
-        path.write_text(json.dumps({"benchmark": "noise --bands", "commit": commit, "date": time.strftime("%Y-%m-%d"),
-                                    "rows": rows, "table": table}, indent=1, default=float))
-        print("\n" + table + f"\n\nwrote {path}")
-        return 0
+        return write_noise_result("noise-bands", "noise --bands", commit, rows, summarise_bands(rows))
     if args.phase_split:
         todo = sorted(SPLITS, key=lambda c: c[2])   # the finest first
         rows = [{**r, "commit": commit} for r in run_tasks(
             [("split", {"amplitude": a, "frequency": f, "spacing": sp, "seed": k}) for a, f, sp, k in todo], args.jobs, one)]
         rows.sort(key=lambda r: (-r["amplitude_m"], -r["frequency_hz"], -r["spacing_m"], r["seed"] != 12345))
-        table = summarise_splits(rows)
-        path = ROOT / "benchmarks" / "results" / "noise-phase-split.json"
-        path.write_text(json.dumps({"benchmark": "noise --phase-split", "commit": commit, "date": time.strftime("%Y-%m-%d"),
-                                    "rows": rows, "table": table}, indent=1, default=float))
-        print("\n" + table + f"\n\nwrote {path}")
-        return 0
+        return write_noise_result("noise-phase-split", "noise --phase-split", commit, rows, summarise_splits(rows))
     if args.flows:
-        path = ROOT / "benchmarks" / "results" / "noise-flows.json"
         key = lambda r: (r.get("spacing_m", r.get("spacing", 0.01)), r.get("amplitude_m", r.get("amplitude")),   # noqa: E731
                          r.get("frequency_hz", r.get("frequency")))
-        kept = [r for r in json.loads(path.read_text())["rows"] if r.get("error") is None] \
-            if args.keep and path.exists() else []
+        kept = kept_rows(ROOT / "benchmarks" / "results" / "noise-flows.json", args.keep)
         done = {key(r) for r in kept}
         todo = [("flow", {"amplitude": a, "frequency": f, "spacing": sp}) for a, f, sp in FLOWS if (sp, a, f) not in done]
         rows = kept + [{**r, "commit": commit} for r in run_tasks(todo, args.jobs, one)]
         rows.sort(key=lambda r: (-key(r)[0], *key(r)[1:]))
-        table = summarise_flows(rows)
-        path.write_text(json.dumps({"benchmark": "noise --flows", "commit": commit, "date": time.strftime("%Y-%m-%d"),
-                                    "rows": rows, "table": table}, indent=1, default=float))
-        print("\n" + table + f"\n\nwrote {path}")
-        return 0
+        return write_noise_result("noise-flows", "noise --flows", commit, rows, summarise_flows(rows))
     tasks = [("forced", {"option": o, "seed": s}) for o in args.options for s in args.seeds]
     tasks += [("decay", {"option": o, "seed": s}) for o in args.options for s in args.seeds]
     if args.gentle:
         tasks += [("forced", {"option": o, "seed": args.seeds[0], "amplitude": 0.002}) for o in args.options]
     rows = run_tasks(tasks, args.jobs, one)
-    table = summarise(rows, args.options)
-    path = ROOT / "benchmarks" / "results" / f"noise-options{'-' + args.label if args.label else ''}.json"
-    path.write_text(json.dumps({"benchmark": "noise", "commit": commit, "date": time.strftime("%Y-%m-%d"),
-                                "seeds": args.seeds,
-                                "options": {o: OPTIONS[o] for o in args.options}, "rows": rows, "table": table},
-                               indent=1, default=float))
-    print("\n" + table + f"\n\nwrote {path}")
-    return 0
-
+    return write_noise_result(f"noise-options{'-' + args.label if args.label else ''}", "noise", commit, rows,
+                              summarise(rows, args.options), seeds=args.seeds,
+                              options={o: OPTIONS[o] for o in args.options})
 
 if __name__ == "__main__":
     raise SystemExit(main())
