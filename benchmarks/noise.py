@@ -160,6 +160,7 @@ BANDS = [(0.01, 5e-4, 12345, ()), (0.01, 5e-4, 1, ()), (0.0075, 5e-4, 12345, ())
 # l0 = 0.01, with dt refined with l0 (dt = 0.05 l0), over dt with the shifting per second held (the
 # shift is A l0^2 <grad 1> per step: A / dt per second), over l0 at dt = 1.25e-4 s, and over dt with the
 # density term's rate held (gamma = dt / 0.05 s instead of 0.01 per step)
+BANDS_SAMPLING = 0.001                                # [s]: 1-ms interval means, every band up to 500 Hz
 BAND_EDGES = (4.8, 10.0, 20.0, 50.0, 100.0, 500.0)    # [Hz]; 4.8 Hz is the 4 f low-pass of the noise's definition
 
 
@@ -173,11 +174,12 @@ def bands(spacing, dt, seed, overrides=(), t_end=10.0, t_from=2.0, frequency=1.2
     standard deviation over the periods from t_from on."""
     from analysis.peaks import band_rms, lowpass, peak_force, period_maxima
     cfg = _cfg(CYL, {"spacing": spacing, "dt": dt, "adaptive_dt": True, "t_end": t_end, "seed": seed, **dict(overrides)},
-               {"amplitude": amplitude, "frequency": frequency}, False, interval=0.001)
+               {"amplitude": amplitude, "frequency": frequency}, False, interval=BANDS_SAMPLING)
     sim, a, wall, err = _run(cfg)
     t, fy = a["time"], a["force"][:, 1]
-    n = len(t) // 10 * 10
-    t10, f10 = t[:n].reshape(-1, 10).mean(1), fy[:n].reshape(-1, 10).mean(1)
+    k = int(round(0.01 / BANDS_SAMPLING))          # samples per 10-ms mean (the default output.interval)
+    n = len(t) // k * k
+    t10, f10 = t[:n].reshape(-1, k).mean(1), fy[:n].reshape(-1, k).mean(1)
     late10 = t10 >= t_from
     row = {"kind": "bands", "spacing_m": spacing, "dt_s": dt, "seed": seed, "overrides": dict(overrides),
            "t_from": t_from, "wall_s": wall,
