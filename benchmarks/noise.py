@@ -15,6 +15,7 @@ each option here is run with three seeds of the initial jitter, long enough for 
   python -m benchmarks.noise --options defaults wall_divergence_normal --seeds 12345 1 2 3 4 5 --gentle \
       --label wall-divergence      # benchmarks/results/noise-options-wall-divergence.json, ~40 min
   python -m benchmarks.noise --options defaults min_pressure --label min-pressure   # ~10 min
+  python -m benchmarks.noise --options repulsion_0.5 --label repulsion-0.5           # ~5 min
 
 Writes benchmarks/results/noise-options.json (each run's row and the table) and prints the table.
 
@@ -64,6 +65,7 @@ OPTIONS = {
     "sound_speed_66_shifting_0.2": {"sound_speed": 65.87, "shifting_coefficient": 0.2},
     "wall_divergence_normal": {"wall_divergence": "normal"},
     "min_pressure": {"gradient_model": "min_pressure"},
+    "repulsion_0.5": {"gradient_repulsion": 0.5},
 }
 SEEDS = (12345, 1, 2)
 
