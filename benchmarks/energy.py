@@ -98,8 +98,8 @@ class EnergyLedger:
             t, u0 = sim.t, sim.vel[:nf].copy()
             self._cur.clear()
             out = step()
-            missing = {"collision_ff_surface", "shifting", "hard_wall"} - self._cur.keys()
-            if missing or (sim.nu > 0 and "viscous_rate" not in self._cur):
+            missing = {"collision_ff_surface", "shifting", "hard_wall", *(("viscous_rate",) if sim.nu > 0 else ())} - self._cur.keys()
+            if missing:
                 raise RuntimeError(f"energy ledger: the step at t = {t:.4f} s did not pass {sorted(missing)}")
             dt, u1 = float(out["dt"]), sim.vel[:nf]
             sway = sim.body_acceleration(t) - np.array([0.0] * (sim.dim - 1) + [-sim.g])   # -a_tank
