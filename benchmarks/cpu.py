@@ -52,7 +52,8 @@ def _time_backend(backend) -> dict:
 
 
 # --models old: the solver's defaults before the accuracy work, for the cost of the new ones on one machine
-OLD_MODELS = ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero", "wall_layout": "lattice",
+OLD_MODELS = ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+               "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
                "wall_rows": "plain", "density_relaxation_time": 0.0}, {"wall_force": "pair_reaction"})
 
 

@@ -36,6 +36,7 @@ FRONT_T_MAX = 3.0         # the data's front is compared up to T = 3, as in the 
 SPACINGS = (0.005, 0.0025, 0.00125)
 MODELS = {"defaults": {},
           "earlier models": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+                             "surface_blend": 0.0, "laplacian_normalisation": "lattice",
                              "density_relaxation_time": 0.0}}
 
 

@@ -39,7 +39,8 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
 F_CYL = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
 F_BOX = math.sqrt(G * math.pi / 0.4 * math.tanh(math.pi / 0.4 * 0.2)) / (2 * math.pi)
 
-OLD = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero", "wall_layout": "lattice",
+OLD = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+       "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
        "wall_rows": "plain", "density_relaxation_time": 0.0}
 COMBOS = [   # (label, numerics overrides, output overrides)
     ("eq. 4 as written", {**OLD, "gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},

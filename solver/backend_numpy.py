@@ -291,6 +291,15 @@ class NumpyBackend:
         """c = 2D / (n0 lambda0) of eq. 5 [1/m^2], the factor of every PPE matrix entry."""
         return 2.0 * self.dim / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
 
+    def laplacian_second_moment(self, nb: Neighbours):
+        """S_i = sum_j W_ij r_ij^2 over fluid, wall and dummy neighbours (Laplacian radius), (Nf,) [m^2]:
+        :func:`solver.operators.second_moment` over both ends of the fluid pairs and the boundary pairs."""
+        nf = self.nf
+        g, gb = nb.ff, nb.fb
+        t = self._w(g, "laplacian") * g.r * g.r
+        return (np.bincount(g.i, t, minlength=nf) + np.bincount(g.j, t, minlength=nf)
+                + np.bincount(gb.i, self._w(gb, "laplacian") * gb.r * gb.r, minlength=nf))
+
     def wall_moment(self, nb: Neighbours):
         """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours (Laplacian radius) [m], (Nw, D).
 
@@ -327,7 +336,7 @@ class NumpyBackend:
         definite; kept rows have A_ii = c sum_j W_ij over all PPE neighbours
         (so a Dirichlet neighbour adds to the diagonal only) and A_ij = -c W_ij,
         c = 2D / (n0 lambda0); kept fluid rows add ``compressibility`` to the
-        diagonal.  Only non-zero entries are stored: each row holds
+        diagonal (a number, or one per fluid row).  Only non-zero entries are stored: each row holds
         its diagonal, then its pairs in pair-list order (columns unsorted).
         """
         nf, nw, k = self.nf, self.nw, nb.n_fw
@@ -339,7 +348,7 @@ class NumpyBackend:
         keep = np.asarray(keep, bool)
         diag = c * (np.bincount(i, w, minlength=size) + np.bincount(j, w, minlength=size))
         diag = np.where(keep, diag, 1.0)
-        if compressibility:
+        if np.any(compressibility):
             diag[:nf] += compressibility * keep[:nf]
         stored = np.flatnonzero(keep.take(i) & keep.take(j) & (w > 0.0))
         i, j, off = i.take(stored), j.take(stored), (-c) * w.take(stored)

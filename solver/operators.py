@@ -63,6 +63,16 @@ def laplacian(xp, i, j, w, phi_i, phi_j, n0, lambda0, dim, size_i, size_j=None, 
     return out_i, -c * scatter_add(xp, j if j_index is None else j_index, diff, size_j)
 
 
+def second_moment(xp, i, r, w, size):
+    """S_i = sum_j W(r_ij) r_ij^2 over the pairs (i, j) listed with i as their first end  [m^2].
+
+    On a full lattice support it is lambda0 n0 (eq. 6); ``numerics.laplacian_normalisation = 'local'``
+    takes 2D / S_i instead of eq. 5's 2D / (lambda0 n0), so that sum_j (phi_j - phi_i) W_ij 2D / S_i is
+    exact for phi = |r - r_i|^2 on any arrangement.
+    """
+    return scatter_add(xp, i, w * r * r, size)
+
+
 def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
     """<div u> pair term: D/n0 (u_j - u_i) . (r_j - r_i) / |r_ij|^2 W(r_ij)  [1/s].
 

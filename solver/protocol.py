@@ -134,12 +134,16 @@ class Backend(Protocol):
     def ppe_matrix(self, nb, keep, compressibility: float = 0.0):
         """(A, diag): A = -<lap> of eq. 5 over fluid + wall rows (wall-wall pairs included), rows not in
         ``keep`` (Nf + Nw,) identity rows with no off-diagonal entries (A symmetric positive definite);
-        ``compressibility`` k [1/m^2] is added to the diagonal of the kept fluid rows (the artificial
-        sound speed's 1/(c dt)^2)."""
+        ``compressibility`` k [1/m^2], a number or one per fluid row (Nf,), is added to the diagonal of the
+        kept fluid rows (the artificial sound speed's 1/(c dt)^2, numerics.surface_blend's penalty)."""
 
     def dirichlet_coupling(self, nb, keep, p_fluid):
         """c sum_j W_ij P_j over the fixed fluid neighbours j (not in ``keep``) of each kept row, (Nf + Nw,)
         [Pa/m^2]: the right-hand side's share of non-zero Dirichlet values ``p_fluid`` (Nf,)."""
+
+    def laplacian_second_moment(self, nb):
+        """S_i = sum_j W_ij r_ij^2 of each fluid particle over its fluid, wall and dummy neighbours (Laplacian
+        radius), (Nf,) [m^2] (:func:`solver.operators.second_moment`); lambda0 n0 on a full lattice support."""
 
     def wall_moment(self, nb):
         """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours (Laplacian radius),

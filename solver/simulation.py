@@ -259,8 +259,17 @@ class Simulation:
         # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
         k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
 
+        # 'local': the fluid rows' Laplacian coefficient 2D / S_i from each particle's own neighbourhood instead of
+        # eq. 5's 2D / (lambda0 n0); the matrix keeps eq. 5's, so the source is scaled by S_i / (lambda0 n0)
+        lap_scale = (be.laplacian_second_moment(nb) * (be.laplacian_coefficient() / (2.0 * self.dim))
+                     if n.laplacian_normalisation == "local" else None)
+
         def assemble(keep, surf_f):
+            """(b, the diagonal term of the kept fluid rows: the sound speed's k and the surface blend's penalty)."""
             b = self.source(div, n_star, n0, self.rho, dt, gamma) * keep
+            if lap_scale is not None:
+                b[:nf] *= lap_scale
+            k_rows = k_c
             if k_c:
                 b[:nf] += k_c * self.pressure[:nf] * keep[:nf]
             if n.wall_rows == "hydrostatic":
@@ -271,10 +280,17 @@ class Simulation:
                 p_surface = p_surface_all * surf_f
                 b = b + be.dirichlet_coupling(nb, keep, p_surface)
                 b[:nf] += p_surface     # identity rows: P = the surface value
-            return b
+            if n.surface_blend > 0:
+                # rows near the free-surface threshold: a penalty k (P - P_s) rising to a Dirichlet condition
+                s = surface.surface_blend_weight(xp, n_star[:nf], n0, n.beta, n.surface_blend) * keep[:nf]
+                k_blend = be.laplacian_coefficient() * n_star[:nf] * s / (1.0 - s)
+                if p_surface_all is not None:
+                    b[:nf] += k_blend * p_surface_all
+                k_rows = k_c + k_blend
+            return b, k_rows
 
-        b = assemble(keep, surf_f)
-        a, diag = be.ppe_matrix(nb, keep, k_c)
+        b, k_rows = assemble(keep, surf_f)
+        a, diag = be.ppe_matrix(nb, keep, k_rows)
         if n.surface_share_max > 0:
             # rows held mostly by Dirichlet neighbours (a thin sheet, a splash) join the free surface
             share = be.dirichlet_coupling(nb, keep, xp.ones(nf))[:nf] / diag[:nf]
@@ -282,8 +298,8 @@ class Simulation:
             if bool(extra.any()):
                 surf_f = surf_f | extra
                 keep = ~xp.concatenate([surf_f, surf_w])
-                b = assemble(keep, surf_f)
-                a, diag = be.ppe_matrix(nb, keep, k_c)
+                b, k_rows = assemble(keep, surf_f)
+                a, diag = be.ppe_matrix(nb, keep, k_rows)
         p, iters, res = be.pcg(a, b, self.pressure * keep, diag, n.cg_tol, n.cg_maxiter)
         p_dummy = self.boundary_model(xp, p[nf:], self.dummy_nearest_dev, self.dummy_offset_dev, self.rho, body_d)
         # 5. correction

@@ -63,3 +63,19 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
     size = xp.sqrt(xp.sum(f_vec * f_vec, axis=1))
     normal = f_vec / xp.maximum(size, 1e-300)[:, None]
     return density * xp.maximum(-project(xp, normal, body), 0.0) * (0.5 * l0)
+
+
+SURFACE_BLEND_MAX = 0.98   # the largest blend weight: the penalty then is 49 times the row's diagonal
+
+
+def surface_blend_weight(xp, number_density, n0, beta, blend):
+    """s_i = (blend - n*_i/n0) / (blend - beta), clipped to [0, SURFACE_BLEND_MAX]  [-].
+
+    The weight of numerics.surface_blend's PPE penalty k (P_i - P_s,i), k = c n*_i s/(1 - s): 0 for a
+    particle with n* >= blend n0 (an interior row), rising linearly as n* falls to beta n0, below which
+    the detector makes the particle a Dirichlet row anyway.  So the pressure of a particle that
+    crosses the free-surface threshold moves to its surface value over the band instead of in one step.
+    """
+    s = (blend - number_density / n0) / (blend - beta)
+    return xp.clip(s, 0.0, SURFACE_BLEND_MAX)
+

@@ -168,6 +168,8 @@ def test_corrected_gradient_and_shifting_match_numpy(dim):
     cpl_r = ref.dirichlet_coupling(nb_r, keep, p_s)
     assert rel_err(written(cpl_g), cpl_r) <= RTOL and np.abs(cpl_r).max() > 0
     assert rel_err(written(gpu.wall_moment(nb_g)), ref.wall_moment(nb_r)) <= RTOL
+    s_r = ref.laplacian_second_moment(nb_r)
+    assert rel_err(written(gpu.laplacian_second_moment(nb_g)), s_r) <= RTOL and s_r.min() > 0
     assert gpu.laplacian_coefficient() == ref.laplacian_coefficient()
 
 
@@ -205,6 +207,12 @@ def test_ppe_matrix_matches_numpy(dim):
     ak_g, dk_g = gpu.ppe_matrix(nb_g, cp.asarray(keep), 3.7e4)
     assert rel_err(written(dk_g), dk_r) <= RTOL and np.abs(dk_r - d_r).max() > 0
     assert abs(ak_g.to_scipy() - ak_r).max() <= RTOL * abs(ak_r).max()
+    # one diagonal term per fluid row (numerics.surface_blend's penalty beside the sound speed's)
+    k_rows = 3.7e4 + rng.uniform(0, 1e5, s.n_fluid)
+    av_r, dv_r = ref.ppe_matrix(nb_r, keep, k_rows)
+    av_g, dv_g = gpu.ppe_matrix(nb_g, cp.asarray(keep), cp.asarray(k_rows))
+    assert rel_err(written(dv_g), dv_r) <= RTOL and np.abs(dv_r - dk_r).max() > 0
+    assert abs(av_g.to_scipy() - av_r).max() <= RTOL * abs(av_r).max()
 
 
 @pytest.mark.parametrize("path", ["fast", "cupyx"])
@@ -258,7 +266,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
     return run(sim).arrays()
 
 
-@pytest.mark.parametrize("dim,spacing,numerics", [(2, 0.02, {}), (3, 0.03, {}), (2, 0.02, {"sound_speed": 60.0})])
+@pytest.mark.parametrize("dim,spacing,numerics", [(2, 0.02, {}), (3, 0.03, {}), (2, 0.02, {"sound_speed": 60.0}),
+                                                  (2, 0.02, {"surface_blend": 0.9, "laplacian_normalisation": "local"})])
 def test_whole_case_matches_numpy(dim, spacing, numerics):
     from solver.backend import make_backend
 

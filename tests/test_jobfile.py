@@ -63,6 +63,8 @@ def test_overrides():
     ({}, ("numerics.spacing",), "KEY=VALUE"),
     ({}, ("numerics.nope=1",), "numerics.nope"),
     ({}, ("tank.shape=[1,",), "tank.shape"),
+    ({"numerics": {"surface_blend": 0.75}}, (), "numerics.surface_blend"),      # not above beta = 0.8
+    ({"numerics": {"laplacian_normalisation": "nope"}}, (), "numerics.laplacian_normalisation"),
 ])
 def test_errors_name_the_key(extra, overrides, needle):
     with pytest.raises(JobError) as e:

@@ -440,6 +440,44 @@ def test_numpy_backend_new_operators_match_the_pair_functions(dim):
     assert set(GRADIENT_MODELS) >= {"symmetric", "min_pressure", "corrected", "corrected_min_pressure"}
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_laplacian_second_moment_matches_its_definition(dim):
+    """S_i = sum_j W_ij r_ij^2 (numerics.laplacian_normalisation = 'local') of NumpyBackend against
+    solver.operators.second_moment over fresh pair lists of a disordered scene, and lambda0 n0 (eq. 6) for a
+    particle with a full lattice support."""
+    rng = np.random.default_rng(SEED + 20 * dim)
+    sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nf = sim.nf
+    nb = be.neighbours(pos)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    re = be.s.radii["laplacian"]
+    w, wb = be.kernel(r, re), be.kernel(rb, re)
+    ref = ops.second_moment(np, i, r, w, nf) + ops.second_moment(np, j, r, w, nf) + ops.second_moment(np, bi, rb, wb, nf)
+    got = be.laplacian_second_moment(nb)
+    _close(got, ref)
+    assert np.std(got / (be.s.n0["laplacian"] * be.s.lambda0["laplacian"])) > 0.01, "the disorder shows in S_i"
+    # on the lattice: lambda0 n0 = sum_j W_ij r_ij^2 over the full support
+    l0 = 0.01
+    axes = [np.arange(-4, 5) * l0] * dim
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
+    dist = np.linalg.norm(lattice - lattice[centre], axis=1)
+    others = dist > 0
+    n0, lam = ops.lattice_constants("tian_wan", 2.1 * l0, l0, dim)[:2]
+    s_lattice = ops.second_moment(np, np.zeros(others.sum(), int), dist[others],
+                                  KERNELS["tian_wan"](dist[others], 2.1 * l0), 1)[0]
+    assert s_lattice == pytest.approx(n0 * lam, rel=1e-12)
+
+
+def test_surface_blend_weight():
+    """numerics.surface_blend's weight: 0 at and above blend n0, rising linearly to its cap at beta n0."""
+    from solver.surface import SURFACE_BLEND_MAX, surface_blend_weight
+    ratio = np.array([1.2, 0.95, 0.9, 0.85, 0.8, 0.7])
+    s = surface_blend_weight(np, ratio * 10.0, 10.0, 0.8, 0.9)
+    np.testing.assert_allclose(s, [0.0, 0.0, 0.0, 0.5, SURFACE_BLEND_MAX, SURFACE_BLEND_MAX], atol=1e-12)
+    assert np.all(np.diff(surface_blend_weight(np, np.linspace(0.7, 1.0, 31), 1.0, 0.8, 0.95)) <= 0)
+
+
 def test_error_compensating_source_against_its_definition():
     """The 'ecs' PPE source: (1 + |eps|) rho/dt div - (gamma + |dt div|) rho/dt^2 eps (b = -rhs); with no density
     error it is the divergence source, with no divergence the mixed source's density term."""

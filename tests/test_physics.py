@@ -31,11 +31,16 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
 CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
 
 
-@pytest.fixture(scope="module", params=["box", "horizontal_cylinder"])
+# the options numerics.surface_blend and laplacian_normalisation = 'local' must keep the hydrostatics too
+BLEND_LOCAL = {"surface_blend": 0.9, "laplacian_normalisation": "local"}
+
+
+@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, blend + local"])
 def at_rest(request):
-    tank = BOX if request.param == "box" else CYLINDER
+    tank = CYLINDER if request.param == "horizontal_cylinder" else BOX
+    options = BLEND_LOCAL if "blend" in request.param else {}
     displacement = []   # the deepest penetration of the tank surface before the hard wall corrects it [m]
-    sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0},
+    sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0, **options},
                       on_sample=lambda sim, s: displacement.append(float(sim.last.get("penetration", -1.0))))
     return request.param, sim, a, np.array(displacement)
 
@@ -171,6 +176,7 @@ def _martin_moyce():
 # the data at T ~ 1.2 (benchmarks/dam_break.py, docs/validation.md): the earlier models' smaller error at
 # l0 = 0.005 is their coarse-spacing error.  The bound below guards that configuration, unchanged.
 DAM_BREAK_MODELS = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+                    "surface_blend": 0.0, "laplacian_normalisation": "lattice",
                     "density_relaxation_time": 0.0}
 
 
@@ -265,7 +271,8 @@ def test_every_boundary_model_holds_the_liquid_at_rest():
     with wall particles in the PPE and the hard wall, even number-density-only dummies hold the liquid at
     rest (the leak seen in a plain prototype does not occur here): the wall carries the weight in all models."""
     literal = {"gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0, "shifting": "none",
-               "surface_pressure": "zero", "wall_layout": "lattice", "wall_rows": "plain"}
+               "surface_pressure": "zero",
+               "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice", "wall_rows": "plain"}
     for model in sorted(boundary.BOUNDARY_MODELS):
         sim, a = run_case(CYLINDER, numerics={"spacing": 0.02, "dt": 1e-3, "t_end": 0.6, "boundary_model": model,
                                               **literal}, output={"wall_force": "pair_reaction"})
@@ -344,3 +351,29 @@ def test_density_relaxation_time_sets_gamma_from_dt():
         _, c = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
                         numerics={**common, "gamma": 2 * gamma, "density_relaxation_time": 0.0})
         assert not np.array_equal(a["force"], c["force"]), "gamma must matter in this case"
+
+
+def _force_jumps_at_surface_changes(numerics):
+    """Mean |step-to-step change of the lateral wall force| over the steps (t > 1 s) in which the set of
+    free-surface particles changes, and over the others: forced sway at 1.2 Hz, A = 15 mm, l0 = 0.02, 3 s."""
+    surface = []
+    _, a = run_case(CYLINDER, {"amplitude": 0.015, "frequency": 1.2}, {"spacing": 0.02, "t_end": 3.0, **numerics},
+                    {"interval": 5e-4},
+                    on_sample=lambda sim, s: surface.append(np.asarray(sim.last["surface_fluid"]).copy()))
+    changed = np.array([np.any(x != y) for x, y in zip(surface[:-1], surface[1:])])
+    jump = np.abs(np.diff(a["force"][1:, 1]))[-len(changed):]
+    late = a["time"][2:][-len(changed):] > 1.0
+    return jump[late & changed].mean(), jump[late & ~changed].mean(), changed[late].mean()
+
+
+def test_surface_blend_smooths_the_force_where_particles_cross_the_surface_threshold():
+    """numerics.surface_blend holds particles near the free-surface threshold towards the surface pressure
+    by a penalty that grows continuously into the Dirichlet row.  Without it a particle that crosses the
+    threshold changes the pressure field in one step, and the wall force jumps in the steps where the
+    surface set changes (docs/accuracy.md: 35 against 10 N at l0 = 0.01).  With it the jumps at those steps
+    must shrink, at about the same rate of changes."""
+    plain, plain_quiet, plain_rate = _force_jumps_at_surface_changes({})
+    blend, blend_quiet, blend_rate = _force_jumps_at_surface_changes({"surface_blend": 0.9})
+    assert plain > 3.0 * plain_quiet, (plain, plain_quiet)       # the jumps this option is for are there
+    assert blend < 0.6 * plain, (blend, plain)
+    assert 0.7 < blend_rate / plain_rate < 1.4, (blend_rate, plain_rate)

@@ -167,6 +167,7 @@ class Kernels:
         self.f = {n: mod.get_function(n) for n in (
             "cell_index", "max_displacement2", "candidates", "density_rows", "viscous", "divergence_rows",
             "pressure_gradient", "correction_matrix", "shifting_vectors", "dirichlet_coupling", "wall_moment", "collision",
+            "laplacian_second_moment",
             "ppe_count",
             "ppe_fill", "cg_init", "cg_spmv", "cg_update")}
         self.dim, self.real, self.cgreal = dim, np.dtype(real), np.dtype(cgreal)
@@ -289,6 +290,13 @@ class Kernels:
         _check("out", out, self.real, (nw, self.dim))
         self.f["wall_moment"](_grid(nw), (BLOCK,), (
             pos, bpos, L.wf_off, L.wf_idx, np.int32(nw), self.R(rmax2), self.R(re_l), static, out))
+
+    def laplacian_second_moment(self, pos, bpos, L, nf, nw, rmax2, re_l, out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("out", out, self.real, (nf,))
+        self.f["laplacian_second_moment"](_grid(nf), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_l), out))
 
     def collision(self, pos, vel, bpos, L, nf, nw, rmax2, dist, restitution, dv_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -537,9 +545,9 @@ class CupyBackend:
         val = self._out(cap, self.cg_dtype)
         diag = self._out(n, self.cg_dtype)
         self.k.ppe_fill(*args, row_ptr, col, val, diag)
-        if compressibility:
-            # each row's diagonal is its first entry (ppe_fill)
-            add = (compressibility * keep[:nf]).astype(self.cg_dtype)
+        if not (np.isscalar(compressibility) and compressibility == 0):
+            # each row's diagonal is its first entry (ppe_fill); a number or one per fluid row
+            add = (cp.asarray(compressibility) * keep[:nf]).astype(self.cg_dtype)
             val[row_ptr[:nf]] += add
             diag[:nf] += add
         return PPEMatrix(row_ptr, col, val, n), diag
@@ -661,6 +669,13 @@ class CupyBackend:
         out = self._out(nf + nw, self.dtype)
         self.k.dirichlet_coupling(nb.positions, self.bpos, nb.lists, nf, nw, self.rmax2, self.s.radii["laplacian"],
                                   self.laplacian_coefficient(), v, keep, out)
+        return out
+
+    def laplacian_second_moment(self, nb: Neighbours):
+        """S_i = sum_j W_ij r_ij^2 over fluid, wall and dummy neighbours (Laplacian radius), (Nf,), as NumpyBackend."""
+        out = self._out(self.nf, self.dtype)
+        self.k.laplacian_second_moment(nb.positions, self.bpos, nb.lists, self.nf, self.nw, self.rmax2,
+                                       self.s.radii["laplacian"], out)
         return out
 
     def wall_moment(self, nb: Neighbours):

@@ -534,3 +534,25 @@ extern "C" __global__ void wall_moment(const real* __restrict__ pos, const real*
 #pragma unroll
     for (int k = 0; k < DIM; ++k) out[(long long)w * DIM + k] = stat[(long long)w * DIM + k] + m[k];
 }
+
+// S_i = sum_j W_l(r_ij) r_ij^2 of each fluid particle over its fluid, wall and dummy neighbours
+// (Backend.laplacian_second_moment in solver/protocol.py; solver.operators.second_moment)
+extern "C" __global__ void laplacian_second_moment(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                                   const int nf, const real rmax2, const real re_l,
+                                                   real* __restrict__ out) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= nf) return;
+    const real* pi = pos + (long long)i * DIM;
+    real s = 0;
+    for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, pos + (long long)ff_idx[q] * DIM, d);
+        if (r2 < rmax2) s += weight(sqrt(r2), re_l) * r2;
+    }
+    for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, bpos + (long long)fb_idx[q] * DIM, d);
+        if (r2 < rmax2) s += weight(sqrt(r2), re_l) * r2;
+    }
+    out[i] = s;
+}
