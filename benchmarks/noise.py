@@ -71,6 +71,8 @@ OPTIONS = {
     "repulsion_0.5": {"gradient_repulsion": 0.5},   # the default since
     "repulsion_0.7": {"gradient_repulsion": 0.7},
     "repulsion_1": {"gradient_repulsion": 1.0},
+    # the defaults until 2026-12-21: the sharp free-surface switch and eq. 5's lattice coefficient
+    "sharp_lattice": {"surface_blend": 0.0, "laplacian_normalisation": "lattice"},
 }
 SEEDS = (12345, 1, 2)
 
