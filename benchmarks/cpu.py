@@ -29,7 +29,7 @@ from solver import Simulation, config_from_dict, make_backend, run
 ROOT = Path(__file__).resolve().parent.parent
 
 PHASES = {"neighbours": ("neighbour_list", "pairs"), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
-          "ppe_assembly": ("divergence", "ppe_matrix"), "cg": ("pcg",),
+          "ppe_assembly": ("divergence", "laplacian_second_moment", "ppe_matrix"), "cg": ("pcg",),
           "gradient_viscosity_collisions": ("pressure_gradient", "viscous_acceleration", "collision")}
 
 
@@ -51,14 +51,21 @@ def _time_backend(backend) -> dict:
     return spent
 
 
-# --models old: the solver's defaults before the accuracy work, for the cost of the new ones on one machine
-OLD_MODELS = ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
-               "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
-               "wall_rows": "plain", "density_relaxation_time": 0.0}, {"wall_force": "pair_reaction"})
+# --models both / all: earlier defaults, for the cost of the current ones on one machine
+MODELS = {
+    "new": ({}, {}),
+    # the defaults until 2026-12-21: the sharp free-surface switch and eq. 5's lattice coefficient
+    "previous": ({"surface_blend": 0.0, "laplacian_normalisation": "lattice"}, {}),
+    # the defaults before the accuracy work
+    "old": ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
+             "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
+             "wall_rows": "plain", "density_relaxation_time": 0.0}, {"wall_force": "pair_reaction"}),
+}
+OLD_MODELS = MODELS["old"]
 
 
-def measure(dim: int, warm_s: float, steps: int, windows: int, old: bool = False) -> dict:
-    numerics, output = OLD_MODELS if old else ({}, {})
+def measure(dim: int, warm_s: float, steps: int, windows: int, old: bool = False, models: str = "") -> dict:
+    numerics, output = MODELS[models or ("old" if old else "new")]
     cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
                             "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 100.0,
                                          "settle_time": 0.0 if dim == 3 else 0.1, **numerics},
@@ -97,11 +104,14 @@ def main():
     ap.add_argument("--no-3d", action="store_true")
     ap.add_argument("--steps", type=int, default=1000, help="steps per 2D window")
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
-    ap.add_argument("--models", choices=("new", "both"), default="new",
-                    help="both: also the defaults before the accuracy work, in the same process")
+    ap.add_argument("--models", choices=("new", "both", "all"), default="new",
+                    help="both: also the defaults before the accuracy work; all: and those until 2026-12-21 "
+                    "(sharp surface switch, lattice coefficient); in the same process")
     args = ap.parse_args()
     rows = [measure(2, 2.0, args.steps, args.windows)]
-    if args.models == "both":
+    if args.models == "all":
+        rows.append({**measure(2, 2.0, args.steps, args.windows, models="previous"), "models": "previous"})
+    if args.models in ("both", "all"):
         rows.append({**measure(2, 2.0, args.steps, args.windows, old=True), "models": "old"})
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
@@ -109,7 +119,8 @@ def main():
     print(f"{'case':36s} {'particles':>9s} {'median':>8s} {'best':>8s} {'CG it':>6s}  phases of the best window (ms/step)")
     for r in rows:
         ph = " ".join(f"{k}={v:.3f}" for k, v in r["phase_ms_best_window"].items())
-        print(f"{r['case'] + (' (old models)' if r.get('models') == 'old' else ''):36s} {r['n_particles']:9d} {r['ms_per_step_median']:8.2f} {r['ms_per_step_best']:8.2f} "
+        label = r["case"] + (f" ({r['models']} models)" if r.get("models") else "")
+        print(f"{label:36s} {r['n_particles']:9d} {r['ms_per_step_median']:8.2f} {r['ms_per_step_best']:8.2f} "
               f"{r['cg_iterations']:6.1f}  {ph}")
     out = {"host": socket.gethostname(), "cpu": platform.processor() or platform.machine(), "commit": commit,
            "date": time.strftime("%Y-%m-%d"), "rows": rows}
