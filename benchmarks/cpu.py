@@ -54,8 +54,8 @@ def _time_backend(backend) -> dict:
 # --models both / all: earlier defaults, for the cost of the current ones on one machine
 MODELS = {
     "new": ({}, {}),
-    # the defaults until 2026-12-21: the sharp free-surface switch and eq. 5's lattice coefficient
-    "previous": ({"surface_blend": 0.0, "laplacian_normalisation": "lattice"}, {}),
+    # the two PPE options of 2026-12-21: the surface blend and the local Laplacian coefficient
+    "blend_local": ({"surface_blend": 0.9, "laplacian_normalisation": "local"}, {}),
     # the defaults before the accuracy work
     "old": ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
              "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
@@ -105,12 +105,12 @@ def main():
     ap.add_argument("--steps", type=int, default=1000, help="steps per 2D window")
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
     ap.add_argument("--models", choices=("new", "both", "all"), default="new",
-                    help="both: also the defaults before the accuracy work; all: and those until 2026-12-21 "
-                    "(sharp surface switch, lattice coefficient); in the same process")
+                    help="both: also the defaults before the accuracy work; all: and the defaults with "
+                    "surface_blend = 0.9 and laplacian_normalisation = 'local'; in the same process")
     args = ap.parse_args()
     rows = [measure(2, 2.0, args.steps, args.windows)]
     if args.models == "all":
-        rows.append({**measure(2, 2.0, args.steps, args.windows, models="previous"), "models": "previous"})
+        rows.append({**measure(2, 2.0, args.steps, args.windows, models="blend_local"), "models": "blend_local"})
     if args.models in ("both", "all"):
         rows.append({**measure(2, 2.0, args.steps, args.windows, old=True), "models": "old"})
     if not args.no_3d:

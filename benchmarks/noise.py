@@ -71,8 +71,11 @@ OPTIONS = {
     "repulsion_0.5": {"gradient_repulsion": 0.5},   # the default since
     "repulsion_0.7": {"gradient_repulsion": 0.7},
     "repulsion_1": {"gradient_repulsion": 1.0},
-    # the defaults until 2026-12-21: the sharp free-surface switch and eq. 5's lattice coefficient
-    "sharp_lattice": {"surface_blend": 0.0, "laplacian_normalisation": "lattice"},
+    # the two PPE options of 2026-12-21 together (docs/accuracy.md, "The surface blend and the local
+    # coefficient against resolution"); noise-options-defaults-2026-12-21.json ran with them as the defaults
+    # ("defaults" there is this row, "sharp_lattice" the defaults)
+    "blend_local": {"surface_blend": 0.9, "laplacian_normalisation": "local"},
+    "local": {"laplacian_normalisation": "local"},
 }
 SEEDS = (12345, 1, 2)
 

@@ -139,7 +139,7 @@ class NumericsConfig:
     re_gradient: float = _f(2.1, "l0", "Effective radius of the pressure gradient (eq. 4).", check=positive)
     re_laplacian: float = _f(2.1, "l0", "Effective radius of the Laplacian (eq. 5-6), PPE and viscosity.",
                              check=positive)
-    laplacian_normalisation: str = _f("local", "-", "Coefficient of the PPE's fluid rows: 'lattice' (eq. 5's "
+    laplacian_normalisation: str = _f("lattice", "-", "Coefficient of the PPE's fluid rows: 'lattice' (eq. 5's "
                                       "2D / (lambda0 n0) for every particle, the reference) or 'local' (2D / S_i, "
                                       "S_i = sum_j W_ij r_ij^2 over the particle's own neighbours: the Laplacian of "
                                       "a quadratic is exact wherever the neighbourhood's first moment vanishes).",
@@ -163,12 +163,12 @@ class NumericsConfig:
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
-    surface_blend: float = _f(0.9, "-", "Fluid particles with beta n0 <= n* < this times n0 are held towards the "
+    surface_blend: float = _f(0.0, "-", "Fluid particles with beta n0 <= n* < this times n0 are held towards the "
                               "surface pressure by a PPE penalty k (P - P_s) that grows from 0 to a Dirichlet "
                               "condition as n* falls to beta n0 (k = c n* s/(1 - s), s = (this - n*/n0)/(this - "
                               "beta), at most 0.98): a particle crossing the free-surface threshold changes the "
                               "pressure field continuously instead of in one step (0: off, the reference's sharp "
-                              "switch; docs/accuracy.md has the measurements).",
+                              "switch; 0.9 is measured in docs/accuracy.md).",
                               check=lambda v: 0 <= v <= 1 or "must lie in [0, 1]")
     surface_share_max: float = _f(0.0, "-", "A fluid particle whose free-surface neighbours carry more than this share "
                                   "of its PPE row's diagonal becomes a free-surface particle too (thin sheets and "

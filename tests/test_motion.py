@@ -119,19 +119,16 @@ def test_uniformly_accelerated_tank_tilts_its_surface_and_loads_the_tank_with_m_
 
 
 def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
-    """A square box (0.2 m x 0.2 m, 0.1 m deep, 3D, l0 = 0.0125) yawing at a constant omega about its vertical
+    """A square box (0.2 m x 0.2 m, 0.1 m deep, 3D, l0 = 0.02) yawing at a constant omega about its vertical
     axis, the liquid at rest in the tank at t = 0: its time-mean pressure on the bottom follows
     P = rho (omega^2 r^2 / 2 - g z) + C, with C from the liquid's volume (the paraboloid surface).
-    The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise, and over 1-2 s alone one
-    seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s.  At l0 = 0.02 (four
-    spacings to the probe's radius, five particles deep) the rise depends on the free-surface model by more
-    than the bound: +3.8 % with the sharp switch and the lattice coefficient, +10.3 % with the blend and the
-    local one (three seeds each); at 0.0125 they give -7.8 and -6.4 % (docs/accuracy.md)."""
+    The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02, and over
+    1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s."""
     w, t_end, r1, h0, a = 5.0, 3.0, 0.08, 0.1, 0.1
     f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
                             "excitation": {"motion": "file", "motion_file": f},
-                            "numerics": {"dimension": 3, "spacing": 0.0125, "dt": 1e-3, "t_end": t_end},
+                            "numerics": {"dimension": 3, "spacing": 0.02, "dt": 1e-3, "t_end": t_end},
                             "output": {"interval": 0.01, "probes": [[0.0, 0.0, 0.0], [0.0, r1, 0.0], [r1, 0.0, 0.0]]}})
     sim = Simulation(cfg, make_backend("numpy"))
     s = run(sim).arrays()

@@ -31,15 +31,14 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
 CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
 
 
-# the defaults until 2026-12-21 (the sharp free-surface switch, eq. 5's lattice coefficient) must keep the
-# hydrostatics too: they remain selectable
-SHARP_LATTICE = {"surface_blend": 0.0, "laplacian_normalisation": "lattice"}
+# the options numerics.surface_blend and laplacian_normalisation = 'local' must keep the hydrostatics too
+BLEND_LOCAL = {"surface_blend": 0.9, "laplacian_normalisation": "local"}
 
 
-@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, sharp switch + lattice"])
+@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, blend + local"])
 def at_rest(request):
     tank = CYLINDER if request.param == "horizontal_cylinder" else BOX
-    options = SHARP_LATTICE if "sharp" in request.param else {}
+    options = BLEND_LOCAL if "blend" in request.param else {}
     displacement = []   # the deepest penetration of the tank surface before the hard wall corrects it [m]
     sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0, **options},
                       on_sample=lambda sim, s: displacement.append(float(sim.last.get("penetration", -1.0))))
@@ -133,13 +132,14 @@ DAMPING_LIMIT = 0.015
 @pytest.mark.slow
 def test_free_decay_cylinder_first_mode():
     """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m): three seeded
-    starts, the mean f1 within 1 %, each within 1.5 %, the mean damping ratio at most 1.5 %, at the
-    issue's l0 = 0.01.  (Until the surface blend and the local Laplacian coefficient became the defaults
-    one run's f1 scattered there with a standard deviation of 0.45 % about +0.63 % (six seeds), so three
-    runs passed or failed with the machine's rounding, and this test ran at l0 = 0.0075; with them the six
-    seeds give a mean of +0.18 %, SD 0.32 %: docs/accuracy.md.)"""
+    starts, the mean f1 within 1 %, each within 1.5 %, the mean damping ratio at most 1.5 %.
+
+    At l0 = 0.0075: at 0.01 one run's f1 scatters with a standard deviation of 0.56 % about a mean of
+    +0.89 % (four seeds; a 1e-12 m nudge of the particles moves it by 0.4 %: docs/accuracy.md, "One run is
+    one draw"), so three runs there pass or fail with the machine's rounding (+0.75 / -0.02 / +1.65 % on
+    an AMD EPYC, +0.64 / +0.25 / +0.68 % before).  At 0.0075 the scatter is 0.14 % about +0.40 %."""
     f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
-    errors, gauge_errors, damping = _free_decays(CYLINDER, 0.05, f_theory)
+    errors, gauge_errors, damping = _free_decays(CYLINDER, 0.05, f_theory, spacing=0.0075)
     assert abs(errors.mean()) < F1_TOLERANCE, f"f1 errors {np.round(100 * errors, 2)} %"
     assert np.all(np.abs(errors) < 1.5 * F1_TOLERANCE), f"f1 errors {np.round(100 * errors, 2)} %"
     assert damping.mean() < DAMPING_LIMIT, f"damping ratios {np.round(100 * damping, 2)} %"
@@ -372,7 +372,7 @@ def test_surface_blend_smooths_the_force_where_particles_cross_the_surface_thres
     threshold changes the pressure field in one step, and the wall force jumps in the steps where the
     surface set changes (docs/accuracy.md: 35 against 10 N at l0 = 0.01).  With it the jumps at those steps
     must shrink, at about the same rate of changes."""
-    plain, plain_quiet, plain_rate = _force_jumps_at_surface_changes({"surface_blend": 0.0})
+    plain, plain_quiet, plain_rate = _force_jumps_at_surface_changes({})
     blend, blend_quiet, blend_rate = _force_jumps_at_surface_changes({"surface_blend": 0.9})
     assert plain > 3.0 * plain_quiet, (plain, plain_quiet)       # the jumps this option is for are there
     assert blend < 0.6 * plain, (blend, plain)
