@@ -54,8 +54,10 @@ def _time_backend(backend) -> dict:
 # --models both / all: earlier defaults, for the cost of the current ones on one machine
 MODELS = {
     "new": ({}, {}),
-    # the two PPE options of 2026-12-21: the surface blend and the local Laplacian coefficient
-    "blend_local": ({"surface_blend": 0.9, "laplacian_normalisation": "local"}, {}),
+    # the defaults until 2026-12-21: eq. 5's lattice coefficient in every fluid row
+    "lattice": ({"laplacian_normalisation": "lattice"}, {}),
+    # the option numerics.surface_blend on the defaults
+    "blend": ({"surface_blend": 0.9}, {}),
     # the defaults before the accuracy work
     "old": ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
              "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
@@ -105,12 +107,13 @@ def main():
     ap.add_argument("--steps", type=int, default=1000, help="steps per 2D window")
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
     ap.add_argument("--models", choices=("new", "both", "all"), default="new",
-                    help="both: also the defaults before the accuracy work; all: and the defaults with "
-                    "surface_blend = 0.9 and laplacian_normalisation = 'local'; in the same process")
+                    help="both: also the defaults before the accuracy work; all: and the defaults with eq. 5's "
+                    "lattice coefficient (until 2026-12-21) and with surface_blend = 0.9; in the same process")
     args = ap.parse_args()
     rows = [measure(2, 2.0, args.steps, args.windows)]
     if args.models == "all":
-        rows.append({**measure(2, 2.0, args.steps, args.windows, models="blend_local"), "models": "blend_local"})
+        for name in ("lattice", "blend"):
+            rows.append({**measure(2, 2.0, args.steps, args.windows, models=name), "models": name})
     if args.models in ("both", "all"):
         rows.append({**measure(2, 2.0, args.steps, args.windows, old=True), "models": "old"})
     if not args.no_3d:

@@ -71,11 +71,12 @@ OPTIONS = {
     "repulsion_0.5": {"gradient_repulsion": 0.5},   # the default since
     "repulsion_0.7": {"gradient_repulsion": 0.7},
     "repulsion_1": {"gradient_repulsion": 1.0},
-    # the two PPE options of 2026-12-21 together (docs/accuracy.md, "The surface blend and the local
-    # coefficient against resolution"); noise-options-defaults-2026-12-21.json ran with them as the defaults
-    # ("defaults" there is this row, "sharp_lattice" the defaults)
-    "blend_local": {"surface_blend": 0.9, "laplacian_normalisation": "local"},
-    "local": {"laplacian_normalisation": "local"},
+    # eq. 5's lattice coefficient, the default until 2026-12-21 (docs/accuracy.md, "The surface blend and the
+    # local coefficient against resolution"), and the surface blend on the defaults.  The experiment
+    # noise-options-defaults-2026-12-21.json ran with both options as the defaults for an hour: "defaults" there
+    # is the blend + local, "sharp_lattice" the defaults before
+    "lattice": {"laplacian_normalisation": "lattice"},
+    "blend_0.9": {"surface_blend": 0.9},
 }
 SEEDS = (12345, 1, 2)
 

@@ -46,9 +46,10 @@ COMBOS = [   # (label, numerics overrides, output overrides)
     ("eq. 4 as written", {**OLD, "gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
      {"wall_force": "pair_reaction"}),
     ("old defaults (min_pressure)", OLD, {"wall_force": "pair_reaction"}),
-    ("new defaults, eps = 0.2 (until 2026-12-18)", {"gradient_repulsion": 0.2}, {}),
+    ("new defaults, eps = 0.2 (until 2026-12-18)", {"gradient_repulsion": 0.2, "laplacian_normalisation": "lattice"}, {}),
+    ("new defaults, eq. 5's lattice coefficient (until 2026-12-21)", {"laplacian_normalisation": "lattice"}, {}),
     ("new defaults", {}, {}),
-    ("new defaults + surface_blend 0.9 + local", {"surface_blend": 0.9, "laplacian_normalisation": "local"}, {}),
+    ("new defaults + surface_blend 0.9", {"surface_blend": 0.9}, {}),
 ]
 
 

@@ -139,7 +139,7 @@ class NumericsConfig:
     re_gradient: float = _f(2.1, "l0", "Effective radius of the pressure gradient (eq. 4).", check=positive)
     re_laplacian: float = _f(2.1, "l0", "Effective radius of the Laplacian (eq. 5-6), PPE and viscosity.",
                              check=positive)
-    laplacian_normalisation: str = _f("lattice", "-", "Coefficient of the PPE's fluid rows: 'lattice' (eq. 5's "
+    laplacian_normalisation: str = _f("local", "-", "Coefficient of the PPE's fluid rows: 'lattice' (eq. 5's "
                                       "2D / (lambda0 n0) for every particle, the reference) or 'local' (2D / S_i, "
                                       "S_i = sum_j W_ij r_ij^2 over the particle's own neighbours: the Laplacian of "
                                       "a quadratic is exact wherever the neighbourhood's first moment vanishes).",
