@@ -151,13 +151,16 @@ def test_free_decay_cylinder_first_mode():
 def test_free_decay_box_first_mode():
     """Rectangular tank (0.4 m wide, 0.2 m deep): omega^2 = g k tanh(k h), k = pi / L; the same f1 bounds.
 
-    The box damps more than the cylinder (mean zeta 2.0 % over the three starts, docs/accuracy.md): the
-    issue's 1.5 % is the cylinder's target; here the mean is held to 3 %.
+    The box damps more than the cylinder (mean zeta 2.0 % over the three starts at l0 = 0.01, docs/accuracy.md):
+    the issue's 1.5 % is the cylinder's target; here the mean is held to 3 %.  At l0 = 0.0075, as the
+    cylinder's test: at 0.01 the three starts gave +1.12 / +1.22 / +0.70 % with the local Laplacian
+    coefficient (the default since 2026-12-21; mean +1.02 %) and -0.07 / +0.99 / +0.93 % with the lattice one
+    (+0.62 %), one run scattering by about 0.5 %; at 0.0075 +1.32 / +0.48 / +0.61 % (+0.80 %).
     """
     tank = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
     k, h = math.pi / 0.4, 0.2
     f_theory = math.sqrt(G * k * math.tanh(k * h)) / (2 * math.pi)
-    errors, _, damping = _free_decays(tank, 0.05, f_theory)
+    errors, _, damping = _free_decays(tank, 0.05, f_theory, spacing=0.0075)
     assert abs(errors.mean()) < F1_TOLERANCE, f"f1 errors {np.round(100 * errors, 2)} %"
     assert np.all(np.abs(errors) < 1.5 * F1_TOLERANCE), f"f1 errors {np.round(100 * errors, 2)} %"
     assert damping.mean() < 0.03, f"damping ratios {np.round(100 * damping, 2)} %"
