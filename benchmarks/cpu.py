@@ -63,11 +63,10 @@ MODELS = {
              "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
              "wall_rows": "plain", "density_relaxation_time": 0.0}, {"wall_force": "pair_reaction"}),
 }
-OLD_MODELS = MODELS["old"]
 
 
-def measure(dim: int, warm_s: float, steps: int, windows: int, old: bool = False, models: str = "") -> dict:
-    numerics, output = MODELS[models or ("old" if old else "new")]
+def measure(dim: int, warm_s: float, steps: int, windows: int, models: str = "new") -> dict:
+    numerics, output = MODELS[models]
     cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
                             "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 100.0,
                                          "settle_time": 0.0 if dim == 3 else 0.1, **numerics},
@@ -115,7 +114,7 @@ def main():
         for name in ("lattice", "blend"):
             rows.append({**measure(2, 2.0, args.steps, args.windows, models=name), "models": name})
     if args.models in ("both", "all"):
-        rows.append({**measure(2, 2.0, args.steps, args.windows, old=True), "models": "old"})
+        rows.append({**measure(2, 2.0, args.steps, args.windows, models="old"), "models": "old"})
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
