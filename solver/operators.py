@@ -160,14 +160,36 @@ def correction_matrix(xp, moment, min_det):
     """C_i = M_i^-1 where det M_i >= min_det (M of :func:`moment_matrix`), else the identity  [-].
 
     The corrective matrix of the first-order consistent gradient (solver.gradients): with it the
-    gradient of any linear field is exact on any arrangement whose M_i is invertible.
+    gradient of any linear field is exact on any arrangement whose M_i is invertible.  For D = 2 and 3
+    the inverse is the adjugate over the determinant, written out (as the CUDA kernel's
+    invert_or_identity, term for term): a batched LU of many tiny matrices costs far more.
     """
     dim = moment.shape[-1]
-    det = xp.linalg.det(moment)
+    m = moment
+    if dim == 2:
+        det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+        adj = xp.stack([xp.stack([m[:, 1, 1], -m[:, 0, 1]], axis=-1),
+                        xp.stack([-m[:, 1, 0], m[:, 0, 0]], axis=-1)], axis=-2)
+    elif dim == 3:
+        c00 = m[:, 1, 1] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 1]
+        c01 = m[:, 1, 2] * m[:, 2, 0] - m[:, 1, 0] * m[:, 2, 2]
+        c02 = m[:, 1, 0] * m[:, 2, 1] - m[:, 1, 1] * m[:, 2, 0]
+        det = m[:, 0, 0] * c00 + m[:, 0, 1] * c01 + m[:, 0, 2] * c02
+        adj = xp.stack([
+            xp.stack([c00, m[:, 0, 2] * m[:, 2, 1] - m[:, 0, 1] * m[:, 2, 2],
+                      m[:, 0, 1] * m[:, 1, 2] - m[:, 0, 2] * m[:, 1, 1]], axis=-1),
+            xp.stack([c01, m[:, 0, 0] * m[:, 2, 2] - m[:, 0, 2] * m[:, 2, 0],
+                      m[:, 0, 2] * m[:, 1, 0] - m[:, 0, 0] * m[:, 1, 2]], axis=-1),
+            xp.stack([c02, m[:, 0, 1] * m[:, 2, 0] - m[:, 0, 0] * m[:, 2, 1],
+                      m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]], axis=-1)], axis=-2)
+    else:
+        det = xp.linalg.det(moment)
+        ok = det >= min_det
+        eye = xp.broadcast_to(xp.eye(dim), moment.shape)
+        return xp.where(ok[:, None, None], xp.linalg.inv(xp.where(ok[:, None, None], moment, eye)), eye)
     ok = det >= min_det
-    eye = xp.broadcast_to(xp.eye(dim), moment.shape)
-    safe = xp.where(ok[:, None, None], moment, eye)
-    return xp.where(ok[:, None, None], xp.linalg.inv(safe), eye)
+    inv = adj / xp.where(ok, det, 1.0)[:, None, None]
+    return xp.where(ok[:, None, None], inv, xp.eye(dim))
 
 
 def gradient_of_one(xp, i, j, rij, r, w, n0, dim, size):

@@ -352,6 +352,21 @@ def test_correction_matrix_falls_back_to_identity_for_a_lonely_particle():
     np.testing.assert_allclose(c[1], np.eye(2))
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_correction_matrix_is_the_inverse_where_invertible(dim):
+    """The written-out adjugate inverse against LAPACK's on random matrices, some below min_det
+    (those get the identity), poisoned output shape and dtype checked."""
+    rng = np.random.default_rng(SEED + 10 * dim)
+    a = rng.normal(size=(200, dim, dim))
+    m = a @ np.swapaxes(a, 1, 2) + 0.1 * rng.normal(size=(200, dim, dim))   # mostly well conditioned, not symmetric
+    m[:20] *= 1e-3                                                             # determinants below min_det
+    c = ops.correction_matrix(np, m, CORRECTION_MIN_DET)
+    ok = np.linalg.det(m) >= CORRECTION_MIN_DET
+    assert c.shape == m.shape and c.dtype == m.dtype and 0 < ok.sum() < len(m) and not ok[:20].any()
+    np.testing.assert_allclose(c[ok], np.linalg.inv(m[ok]), rtol=1e-10, atol=1e-12 * np.abs(np.linalg.inv(m[ok])).max())
+    np.testing.assert_array_equal(c[~ok], np.broadcast_to(np.eye(dim), c[~ok].shape))
+
+
 def test_shifting_moves_surface_particles_only_along_the_surface():
     rng = np.random.default_rng(SEED)
     grad_one = rng.normal(size=(50, 3))
