@@ -41,5 +41,7 @@ for f in ${FREQS:-1.2}; do
   timeout "$left" python -m sweepmps.cli run jobs/kobayashi.toml --backend cupy \
       --set "excitation.frequency=[$f]" --set output.checkpoint_interval=0.5 --out "runs/k3d-$f" 2>&1 | tail -n 20
 done
-ls -d runs/gpu2d runs/k3d-* >/dev/null 2>&1 && tar czf "$OUT/runs.tgz" $(ls -d runs/gpu2d runs/k3d-* 2>/dev/null)
+# (ls exits non-zero when one of the names is missing, so test the list, not ls's status)
+dirs=$(ls -d runs/gpu2d runs/k3d-* 2>/dev/null)
+[ -n "$dirs" ] && tar czf "$OUT/runs.tgz" $dirs
 ls -la "$OUT"
