@@ -170,6 +170,9 @@ class NumericsConfig:
                               "pressure field continuously instead of in one step (0: off, the reference's sharp "
                               "switch; 0.9 is measured in docs/accuracy.md).",
                               check=lambda v: 0 <= v <= 1 or "must lie in [0, 1]")
+    surface_blend_target: str = _f("surface", "-", "What numerics.surface_blend's penalty pulls a band particle's "
+                                   "pressure towards; see solver.surface.SURFACE_BLEND_TARGETS ('surface': its "
+                                   "surface value P_s; 'previous': its own pressure of the previous step).")
     surface_share_max: float = _f(0.0, "-", "A fluid particle whose free-surface neighbours carry more than this share "
                                   "of its PPE row's diagonal becomes a free-surface particle too (thin sheets and "
                                   "splashes the detectors miss); 0: off.", check=closed_unit)
@@ -384,7 +387,8 @@ def _check_cross(cfg: CaseConfig) -> None:
                           ("numerics.boundary_model", boundary.BOUNDARY_MODELS),
                           ("numerics.stabiliser", stabilisers.STABILISERS),
                           ("numerics.shifting", shifting.SHIFTERS),
-                          ("numerics.surface_pressure", surface.SURFACE_PRESSURES)):
+                          ("numerics.surface_pressure", surface.SURFACE_PRESSURES),
+                          ("numerics.surface_blend_target", surface.SURFACE_BLEND_TARGETS)):
         name = getattr(n, key.split(".")[1])
         if name not in registry:
             raise ConfigError(f"{key}: unknown model {name!r} (known: {', '.join(sorted(registry))})")

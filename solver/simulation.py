@@ -107,6 +107,7 @@ class Simulation:
         self.dummy_arm = backend.asarray(dummies - self.rot_centre_h)
         self.shifter = shifting.SHIFTERS[n.shifting]
         self.surface_pressure = surface.SURFACE_PRESSURES[n.surface_pressure]
+        self.blend_target = surface.SURFACE_BLEND_TARGETS[n.surface_blend_target]
         # <grad 1> and the F-vector, for shifting and the surface's normal
         self.need_vectors = n.shifting != "none" or n.surface_pressure != "zero"
         self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * self.scene.characteristic_size)
@@ -281,11 +282,13 @@ class Simulation:
                 b = b + be.dirichlet_coupling(nb, keep, p_surface)
                 b[:nf] += p_surface     # identity rows: P = the surface value
             if n.surface_blend > 0:
-                # rows near the free-surface threshold: a penalty k (P - P_s) rising to a Dirichlet condition
+                # rows near the free-surface threshold: a penalty k (P - target) rising to a Dirichlet condition
+                # (the target: numerics.surface_blend_target, P_s or the particle's P^n)
                 s = surface.surface_blend_weight(xp, n_star[:nf], n0, n.beta, n.surface_blend) * keep[:nf]
                 k_blend = be.laplacian_coefficient() * n_star[:nf] * s / (1.0 - s)
-                if p_surface_all is not None:
-                    b[:nf] += k_blend * p_surface_all
+                target = self.blend_target(xp, p_surface_all, self.pressure[:nf])
+                if target is not None:      # None: the surface value of the 'zero' model
+                    b[:nf] += k_blend * target
                 k_rows = k_c + k_blend
             return b, k_rows
 

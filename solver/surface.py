@@ -68,6 +68,27 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
 SURFACE_BLEND_MAX = 0.98   # the largest blend weight: the penalty then is 49 times the row's diagonal
 
 
+SURFACE_BLEND_TARGETS, register_blend_target = registry()
+
+
+@register_blend_target("surface")
+def surface_value_target(xp, p_surface, p_previous):
+    """The blend pulls each band particle towards its own surface value P_s,i (half a cell below a
+    surface through it): the pressure it gets if it crosses the threshold (None: P_s = 0)."""
+    return p_surface
+
+
+@register_blend_target("previous")
+def previous_pressure_target(xp, p_surface, p_previous):
+    """The blend pulls each band particle towards its own pressure of the previous step, P^n_i.
+
+    The penalty then slows how fast a band particle's pressure changes instead of pulling it to a
+    level: in a liquid at rest it vanishes, so it adds no bias to the near-surface pressure (whose
+    level sets f1, docs/accuracy.md).  A particle that leaves the surface starts from P^n = P_s.
+    """
+    return p_previous
+
+
 def surface_blend_weight(xp, number_density, n0, beta, blend):
     """s_i = (blend - n*_i/n0) / (blend - beta), clipped to [0, SURFACE_BLEND_MAX]  [-].
 

@@ -65,6 +65,7 @@ def test_overrides():
     ({}, ("tank.shape=[1,",), "tank.shape"),
     ({"numerics": {"surface_blend": 0.75}}, (), "numerics.surface_blend"),      # not above beta = 0.8
     ({"numerics": {"laplacian_normalisation": "nope"}}, (), "numerics.laplacian_normalisation"),
+    ({"numerics": {"surface_blend_target": "nope"}}, (), "numerics.surface_blend_target"),
 ])
 def test_errors_name_the_key(extra, overrides, needle):
     with pytest.raises(JobError) as e:

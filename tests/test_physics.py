@@ -33,12 +33,13 @@ CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "f
 
 # the options numerics.surface_blend and laplacian_normalisation = 'local' must keep the hydrostatics too
 BLEND_LOCAL = {"surface_blend": 0.9, "laplacian_normalisation": "local"}
+BLEND_PREVIOUS = {"surface_blend": 0.9, "surface_blend_target": "previous"}
 
 
-@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, blend + local"])
+@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, blend + local", "box, blend to P^n"])
 def at_rest(request):
     tank = CYLINDER if request.param == "horizontal_cylinder" else BOX
-    options = BLEND_LOCAL if "blend" in request.param else {}
+    options = {"box, blend + local": BLEND_LOCAL, "box, blend to P^n": BLEND_PREVIOUS}.get(request.param, {})
     displacement = []   # the deepest penetration of the tank surface before the hard wall corrects it [m]
     sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0, **options},
                       on_sample=lambda sim, s: displacement.append(float(sim.last.get("penetration", -1.0))))
