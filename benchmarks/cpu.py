@@ -6,7 +6,9 @@ steps there: the table gives the median and the best window (the machine's
 noise, other processes included, only ever adds time).  The 3D reference
 case is timed for a few steps from rest.  Each backend operator is wrapped
 with a wall-clock timer (about 1 us per call, ten calls a step), which gives
-the phases; "step rest" is what simulation.py does between them.
+the phases; "step rest" is what simulation.py does between them.  With ``--models both|all`` the
+models' windows take turns (one window of each, then the next), and each row gives its ratio to the
+defaults' adjacent window: the machine's slow spells then fall on every model alike.
 
 Writes benchmarks/results/cpu.json.  Run:
 ``OMP_NUM_THREADS=1 python -m benchmarks.cpu [--no-3d] [--steps N] [--windows K]``
@@ -65,39 +67,76 @@ MODELS = {
 }
 
 
-def measure(dim: int, warm_s: float, steps: int, windows: int, models: str = "new") -> dict:
-    numerics, output = MODELS[models]
-    cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
-                            "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 100.0,
-                                         "settle_time": 0.0 if dim == 3 else 0.1, **numerics},
-                            "output": dict(output)})
-    t0 = time.perf_counter()
-    backend = make_backend("numpy")
-    sim = Simulation(cfg, backend)
-    setup = time.perf_counter() - t0
-    if warm_s > 0:
-        run(sim, t_end=warm_s)
-    t_start = sim.t
-    spent = _time_backend(backend)
-    per_window, iters, phase_windows = [], [], []
-    for _ in range(windows):
-        for k in spent:
-            spent[k] = 0.0
+class Timed:
+    """One model's case advanced to its sloshing state, its backend's operators wrapped with timers; each
+    :meth:`window` times ``steps`` steps from where the last one stopped."""
+
+    def __init__(self, dim: int, warm_s: float, models: str = "new"):
+        numerics, output = MODELS[models]
+        cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
+                                "numerics": {"dimension": dim, "spacing": 0.01, "dt": 5e-4, "t_end": 100.0,
+                                             "settle_time": 0.0 if dim == 3 else 0.1, **numerics},
+                                "output": dict(output)})
+        self.dim, self.models = dim, models
+        t0 = time.perf_counter()
+        self.backend = make_backend("numpy")
+        self.sim = Simulation(cfg, self.backend)
+        self.setup = time.perf_counter() - t0
+        if warm_s > 0:
+            run(self.sim, t_end=warm_s)
+        self.t_start = self.sim.t
+        self.spent = _time_backend(self.backend)
+        self.per_window, self.iters, self.phase_windows = [], [], []
+
+    def window(self, steps: int) -> float:
+        for k in self.spent:
+            self.spent[k] = 0.0
         t0 = time.perf_counter()
         for _ in range(steps):
-            iters.append(sim.step()["cg_iterations"])
-        wall = time.perf_counter() - t0
-        per_window.append(1e3 * wall / steps)
-        ph = {name: 1e3 * sum(spent[m] for m in methods) / steps for name, methods in PHASES.items()}
-        ph["step_rest"] = per_window[-1] - sum(ph.values())
-        phase_windows.append(ph)
-    best = min(range(windows), key=lambda k: per_window[k])
-    return {"case": f"{dim}D horizontal cylinder, f = 1.2 Hz", "dimension": dim, "spacing": 0.01,
-            "n_fluid": sim.nf, "n_particles": sim.nf + sim.nw + sim.nd, "setup_s": setup,
-            "from_t": t_start, "steps_per_window": steps, "windows": windows,
-            "ms_per_step_windows": per_window, "ms_per_step_median": statistics.median(per_window),
-            "ms_per_step_best": per_window[best], "cg_iterations": sum(iters) / len(iters),
-            "neighbour_rebuilds": backend.n_builds, "phase_ms_best_window": phase_windows[best]}
+            self.iters.append(self.sim.step()["cg_iterations"])
+        ms = 1e3 * (time.perf_counter() - t0) / steps
+        self.per_window.append(ms)
+        ph = {name: 1e3 * sum(self.spent[m] for m in methods) / steps for name, methods in PHASES.items()}
+        ph["step_rest"] = ms - sum(ph.values())
+        self.phase_windows.append(ph)
+        return ms
+
+    def row(self, steps: int) -> dict:
+        sim, pw = self.sim, self.per_window
+        best = min(range(len(pw)), key=lambda k: pw[k])
+        return {"case": f"{self.dim}D horizontal cylinder, f = 1.2 Hz", "dimension": self.dim, "spacing": 0.01,
+                "n_fluid": sim.nf, "n_particles": sim.nf + sim.nw + sim.nd, "setup_s": self.setup,
+                "from_t": self.t_start, "steps_per_window": steps, "windows": len(pw),
+                "ms_per_step_windows": pw, "ms_per_step_median": statistics.median(pw),
+                "ms_per_step_best": pw[best], "cg_iterations": sum(self.iters) / len(self.iters),
+                "neighbour_rebuilds": self.backend.n_builds, "phase_ms_best_window": self.phase_windows[best]}
+
+
+def measure(dim: int, warm_s: float, steps: int, windows: int, models: str = "new") -> dict:
+    """One model's windows back to back (the 3D row; a 2D model alone)."""
+    t = Timed(dim, warm_s, models)
+    for _ in range(windows):
+        t.window(steps)
+    return t.row(steps)
+
+
+def measure_interleaved(names, steps: int, windows: int) -> list:
+    """The 2D models' windows in turn (window k of every model, then window k + 1), so that the machine's
+    slow spells fall on all of them alike; each row also gets its ratio to the defaults' window next to
+    it (the median over the windows): on a shared machine the paired ratio is steadier than the times."""
+    timed = [Timed(2, 2.0, name) for name in names]
+    for _ in range(windows):
+        for t in timed:
+            t.window(steps)
+    rows = []
+    ref = timed[0].per_window
+    for t in timed:
+        row = t.row(steps)
+        if t.models != "new":
+            row["models"] = t.models
+        row["ratio_to_defaults_median"] = statistics.median(a / b for a, b in zip(t.per_window, ref))
+        rows.append(row)
+    return rows
 
 
 def main():
@@ -109,21 +148,19 @@ def main():
                     help="both: also the defaults before the accuracy work; all: and the defaults with eq. 5's "
                     "lattice coefficient (until 2026-12-21) and with surface_blend = 0.9; in the same process")
     args = ap.parse_args()
-    rows = [measure(2, 2.0, args.steps, args.windows)]
-    if args.models == "all":
-        for name in ("lattice", "blend"):
-            rows.append({**measure(2, 2.0, args.steps, args.windows, models=name), "models": name})
-    if args.models in ("both", "all"):
-        rows.append({**measure(2, 2.0, args.steps, args.windows, models="old"), "models": "old"})
+    names = {"new": ["new"], "both": ["new", "old"], "all": ["new", "lattice", "blend", "old"]}[args.models]
+    rows = measure_interleaved(names, args.steps, args.windows)
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print(f"{'case':36s} {'particles':>9s} {'median':>8s} {'best':>8s} {'CG it':>6s}  phases of the best window (ms/step)")
+    print(f"{'case':36s} {'particles':>9s} {'median':>8s} {'best':>8s} {'ratio':>6s} {'CG it':>6s}  "
+          f"phases of the best window (ms/step)")
     for r in rows:
         ph = " ".join(f"{k}={v:.3f}" for k, v in r["phase_ms_best_window"].items())
         label = r["case"] + (f" ({r['models']} models)" if r.get("models") else "")
+        ratio = f"{r['ratio_to_defaults_median']:6.3f}" if "ratio_to_defaults_median" in r else f"{'-':>6s}"
         print(f"{label:36s} {r['n_particles']:9d} {r['ms_per_step_median']:8.2f} {r['ms_per_step_best']:8.2f} "
-              f"{r['cg_iterations']:6.1f}  {ph}")
+              f"{ratio} {r['cg_iterations']:6.1f}  {ph}")
     out = {"host": socket.gethostname(), "cpu": platform.processor() or platform.machine(), "commit": commit,
            "date": time.strftime("%Y-%m-%d"), "rows": rows}
     path = Path(__file__).parent / "results" / "cpu.json"
