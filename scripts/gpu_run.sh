@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One device call: [PHASE=1] build + GPU tests + benchmark (scripts/gpu_check.sh); [CLI2D=1] the 2D reference
 # case through the command line on the GPU (t_end CLI_T_END s); then the reference 3D sweep's cases in the
-# order given, resumable (checkpoints every 0.5 s), for at most RUN_CAP seconds in all.
+# order given (FREQS), resumable (checkpoints every 0.5 s), for at most RUN_CAP seconds in all.
 #   PHASE=1 TEST_CAP=200 BENCH_CAP=200 CLI2D=1 RUN_CAP=0 bash scripts/gpu_run.sh
 # Wheels missing on the device (h5netcdf) travel in .whl/ (git-ignored; make it here with
 #   echo /.whl/ >> .git/info/exclude; python3 -m pip download --no-deps --only-binary=:all: -d .whl h5netcdf
@@ -35,13 +35,15 @@ PY
   } 2>&1 | tee "$OUT/cli.log"
   echo "cli done at $((SECONDS - T0)) s"
 fi
+# the 3D sweep's cases go into one folder, runs/k3d, the whole job's (--only picks the case): carry runs/k3d
+# into the next call to go on, the unfinished case resuming from its checkpoint
 for f in ${FREQS:-1.2}; do
   left=$(( ${RUN_CAP:-0} - SECONDS + T0 ))
   [ "$left" -gt 20 ] || break
-  timeout "$left" python -m sweepmps.cli run jobs/kobayashi.toml --backend cupy \
-      --set "excitation.frequency=[$f]" --set output.checkpoint_interval=0.5 --out "runs/k3d-$f" 2>&1 | tail -n 20
+  timeout "$left" python -m sweepmps.cli run jobs/kobayashi.toml --backend cupy --only "excitation.frequency=$f" \
+      --set output.checkpoint_interval=0.5 --out runs/k3d 2>&1 | tail -n 20
 done
 # (ls exits non-zero when one of the names is missing, so test the list, not ls's status)
-dirs=$(ls -d runs/gpu2d runs/k3d-* 2>/dev/null)
+dirs=$(ls -d runs/gpu2d runs/k3d 2>/dev/null)
 [ -n "$dirs" ] && tar czf "$OUT/runs.tgz" $dirs
 ls -la "$OUT"

@@ -138,6 +138,35 @@ def parse_override(text: str) -> tuple[str, Any]:
     return key, parsed
 
 
+def select_cases(job: "Job", selectors) -> list:
+    """The cases of ``job`` whose swept values match every ``KEY=VALUE`` of ``selectors`` (``--only``).
+
+    VALUE is read as TOML, as ``--set`` reads it.  One key given several times matches any of its values;
+    different keys must all match.  A key the job does not sweep, a malformed selector, or a selection
+    that matches no case is a :class:`JobError`.  The job itself is unchanged (its fingerprint, its
+    output folder): the other cases can run later into the same folder.
+    """
+    wanted: dict = {}
+    for text in selectors:
+        key, sep, value = text.partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not key or not value:
+            raise JobError(f"--only {text!r}: expected KEY=VALUE, e.g. excitation.frequency=1.2")
+        if key not in job.sweep_keys:
+            swept = ", ".join(job.sweep_keys) or "none"
+            raise JobError(f"--only {key}: not a swept key of this job (swept: {swept})")
+        try:
+            parsed = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            parsed = value
+        wanted.setdefault(key, []).append(parsed)
+    picked = [c for c in job.cases if all(c.values[k] in vals for k, vals in wanted.items())]
+    if not picked:
+        raise JobError(f"--only {' '.join(selectors)}: no case of the job matches "
+                       f"(values: {'; '.join(f'{k} = {job.sweep_values[k]}' for k in wanted)})")
+    return picked
+
+
 def override_items(overrides) -> list[tuple[str, Any, str]]:
     """(key, value, text) of each override.
 

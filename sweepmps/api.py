@@ -62,7 +62,7 @@ def default_out(job_or_path) -> str:
 
 
 def run(job_or_path, out=None, *, backend: str = "auto", overrides=None, force: bool = False, stream=None,
-        hooks=None):
+        hooks=None, only=None):
     """Run (or resume) every case of a job into the folder ``out``; returns the gathered ``xarray.Dataset``.
 
     As ``sweepmps run JOB --out OUT --backend BACKEND --set ... [--force]``: the cases
@@ -74,7 +74,8 @@ def run(job_or_path, out=None, *, backend: str = "auto", overrides=None, force: 
     ``out``: default :func:`default_out` (``runs/<job name>``; required for a dict job).
     ``backend``: ``"numpy"``, ``"cupy"`` or ``"auto"`` (the GPU when CuPy's backend passes
     its self-check, else NumPy).  ``stream``: where progress goes (default stderr).
-    ``hooks``: test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).
+    ``hooks``: test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).  ``only``: ``KEY=VALUE``
+    selectors of the cases to run (``--only``); the Dataset holds every case, the others as they are.
 
     A user mistake raises :class:`sweepfiles.jobfile.JobError` before anything is written.
     Cases that fail do not raise: their ``status`` says ``failed: <why>`` (and a
@@ -86,10 +87,13 @@ def run(job_or_path, out=None, *, backend: str = "auto", overrides=None, force: 
     from .mpi import world
     from .runner import execute
 
+    from sweepfiles.jobfile import select_cases
+
     job = load(job_or_path, overrides)
     out = out if out is not None else default_out(job)
+    chosen = [c.case_id for c in select_cases(job, only)] if only else None
     outcome = execute(job, out, backend=backend, force=force, comm=world(), stream=stream or sys.stderr,
-                      hooks=hooks or NO_HOOKS)
+                      hooks=hooks or NO_HOOKS, only=chosen)
     if outcome.gather_error:
         raise RuntimeError(outcome.gather_error)
     if outcome.n_failed:

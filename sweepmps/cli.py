@@ -40,6 +40,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a key, VALUE as TOML (e.g. numerics.spacing=0.02, "
                         "'excitation.frequency=[1.1,1.2]'); repeatable")
+    r.add_argument("--only", action="append", default=[], metavar="KEY=VALUE",
+                   help="run only the cases whose swept KEY has this VALUE (repeatable: one key several times "
+                        "picks any of its values, different keys must all match); the folder keeps the whole "
+                        "job, so the other cases can run into it later, e.g. on another machine")
     r.add_argument("--force", action="store_true", help="rerun every case, also completed ones")
     r.add_argument("--dry-run", action="store_true",
                    help="list the cases (ids, swept values, particles, cost); run and write nothing")
@@ -85,7 +89,7 @@ def hooks_from_env(environ=None):
 
 
 def cmd_run(args) -> int:
-    from sweepfiles.jobfile import JobError
+    from sweepfiles.jobfile import JobError, select_cases
 
     from .api import default_out, load
     from .mpi import world
@@ -102,11 +106,13 @@ def cmd_run(args) -> int:
     try:
         job = load(args.job, args.overrides)
         out = args.out or default_out(args.job)
+        only = [c.case_id for c in select_cases(job, args.only)] if args.only else None
     except JobError as exc:
         if comm.rank == 0:
             print(f"sweepmps: error: {exc}", file=sys.stderr)
         return 2
-    return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm, hooks=hooks)
+    return run_job(job, out, backend=args.backend, force=args.force, dry_run=args.dry_run, comm=comm, hooks=hooks,
+                   only=only)
 
 
 def cmd_gather(args) -> int:

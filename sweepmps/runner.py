@@ -17,8 +17,9 @@ reads no environment variable.
 
 from __future__ import annotations
 
+
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from sweepfiles.jobfile import Job, JobError
@@ -95,7 +96,7 @@ class RunOutcome:
 
 
 def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_run: bool = False,
-            comm=None, stream=None, hooks: RunHooks = NO_HOOKS) -> RunOutcome:
+            comm=None, stream=None, hooks: RunHooks = NO_HOOKS, only=None) -> RunOutcome:
     """Run every pending case of ``job`` into ``out`` on all ranks, then gather ``sweep.nc``.
 
     A user mistake found before anything is written (a bad scene, an unusable
@@ -105,16 +106,20 @@ def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
     A case that fails does not raise: it is counted in :attr:`RunOutcome.n_failed` and
     recorded in its case file.  ``dry_run``: the table of cases is printed (rank 0) and
     nothing runs or is written.  Progress goes to ``stream`` (default stderr).
-    ``hooks``: the test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).
+    ``hooks``: the test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).  ``only``: the ids of
+    the cases to run (``--only``; :func:`sweepfiles.jobfile.select_cases`), the others left as they are;
+    None: all.
     """
     comm = comm or world()
     stream = stream or sys.stderr
     folder = OutputFolder(out)
+    chosen = None if only is None else set(only)
 
     costs = _root_call(comm, lambda: estimate_costs(job))
     if dry_run:
         if comm.rank == 0:
-            for line in dry_run_lines(job, costs):
+            shown = job if chosen is None else replace(job, cases=[c for c in job.cases if c.case_id in chosen])
+            for line in dry_run_lines(shown, costs):
                 print(line)
         return RunOutcome(n_cases=len(job.cases))
     # every rank's backend must be usable before anything is written
@@ -131,6 +136,8 @@ def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
         folder.check(job)
         folder.prepare(job)
         todo, done = folder.pending(job, costs, force)
+        if chosen is not None:
+            todo, done = [c for c in todo if c.case_id in chosen], [c for c in done if c.case_id in chosen]
         return [c.case_id for c in todo], [c.case_id for c in done]
 
     todo_ids, done_ids = _root_call(comm, setup)
@@ -159,8 +166,11 @@ def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
     if comm.rank == 0:
         try:
             path = folder.gather()
-            print(f"sweepmps: wrote {path} ({len(job.cases) - n_failed - 0}/{len(job.cases)} case(s) ok"
-                  f"{'' if not n_failed else f', {n_failed} failed'})", file=stream)
+            n_ok = sum(folder.case_status(c.case_id) == "ok" for c in job.cases)
+            rest = len(job.cases) - n_ok - n_failed
+            print(f"sweepmps: wrote {path} ({n_ok}/{len(job.cases)} case(s) ok"
+                  f"{'' if not n_failed else f', {n_failed} failed'}{'' if not rest else f', {rest} still to run'})",
+                  file=stream)
             gathered = (path, None)
         except Exception as exc:
             msg = f"gathering {folder.sweep_file} failed: {exc}"
@@ -171,7 +181,7 @@ def execute(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
 
 
 def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_run: bool = False,
-            comm=None, stream=None, hooks: RunHooks = NO_HOOKS) -> int:
+            comm=None, stream=None, hooks: RunHooks = NO_HOOKS, only=None) -> int:
     """:func:`execute`, its errors reported as one line on ``stream`` (rank 0); returns the exit status (0, 1 or 2).
 
     ``hooks``: the test hooks (:class:`sweepmps.hooks.RunHooks`; none by default).
@@ -180,7 +190,7 @@ def run_job(job: Job, out, *, backend: str = "auto", force: bool = False, dry_ru
     stream = stream or sys.stderr
     try:
         outcome = execute(job, out, backend=backend, force=force, dry_run=dry_run, comm=comm, stream=stream,
-                          hooks=hooks)
+                          hooks=hooks, only=only)
     except (UserError, SetupError) as exc:
         if comm.rank == 0:
             print(f"sweepmps: error: {exc}", file=stream)

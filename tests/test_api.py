@@ -78,6 +78,18 @@ def test_run_again_resumes_and_force_reruns(api_run):
     assert all(_mtimes(out)[k] != t for k, t in before.items())
 
 
+def test_run_only_part_of_the_job(api_run, tmp_path):
+    """only=[KEY=VALUE]: the chosen case runs, the Dataset holds the whole job with the other unfinished."""
+    _, ds, _ = api_run
+    part = sweepmps.run(TINY, out=tmp_path / "part", backend="numpy", overrides=FAST,
+                        only=["excitation.frequency=1.4"], stream=io.StringIO())
+    assert list(part["status"].values) == ["unfinished", "ok"]
+    np.testing.assert_array_equal(part["force"].values[1], ds["force"].values[1])
+    with pytest.raises(sweepmps.JobError, match="no case"):
+        sweepmps.run(TINY, out=tmp_path / "none", backend="numpy", overrides=FAST, only=["excitation.frequency=1.2"])
+    assert not (tmp_path / "none").exists()
+
+
 def test_open_gathers_without_sweep_nc(api_run, tmp_path):
     import shutil
 

@@ -63,6 +63,27 @@ def test_same_job_twice_gives_identical_values(run_cli, tmp_path, tiny_baseline)
     assert all(new[k] != mtimes[k] for k in mtimes)
 
 
+def test_only_runs_part_of_the_job_into_its_folder(run_cli, tmp_path, tiny_baseline):
+    """--only runs the chosen cases into the whole job's folder: the others are gathered as unfinished,
+    and a later run without it does only those, with the same values as one run of the whole job."""
+    _, whole = tiny_baseline
+    out = tmp_path / "part"
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--only", "excitation.frequency=1.2")
+    assert r.returncode == 0, r.stderr
+    assert "1/3 case(s) ok, 2 still to run" in r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    assert list(ds["status"].values) == ["unfinished", "ok", "unfinished"]
+    assert len(list((out / "cases").glob("*.nc"))) == 1
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy", "--dry-run",
+                "--only", "excitation.frequency=1.0", "--only", "excitation.frequency=1.4")
+    assert r.returncode == 0 and "2 case(s)" in r.stdout and "frequency=1.2_" not in r.stdout
+    r = run_cli("run", TINY, "--out", out, "--backend", "numpy")
+    assert r.returncode == 0 and "1 case(s) already done" in r.stderr and "3/3 case(s) ok" in r.stderr
+    ds = open_netcdf(out / "sweep.nc")
+    for v in SERIES + ["peak_force"]:
+        np.testing.assert_array_equal(ds[v].values, whole[v].values, err_msg=v)
+
+
 def test_dry_run_writes_nothing(run_cli, tmp_path):
     out = tmp_path / "dry"
     r = run_cli("run", TINY, "--out", out, "--dry-run")
@@ -93,6 +114,9 @@ def _tiny_with(tmp_path, old, new):
     (lambda d: TINY, ("--set", "numerics.dt=-1e-3"), "numerics.dt"),
     (lambda d: TINY, ("--set", "output.interval=1e-4"), "output.interval"),
     (lambda d: TINY, ("--set", "output.probes=[[0.1, 0.2, 0.3]]"), "output.probes"),
+    (lambda d: TINY, ("--only", "excitation.frequency"), "KEY=VALUE"),
+    (lambda d: TINY, ("--only", "excitation.amplitude=0.01"), "not a swept key"),
+    (lambda d: TINY, ("--only", "excitation.frequency=9.9"), "no case of the job matches"),
 ])
 def test_bad_input_one_line_exit_2_nothing_written(run_cli, tmp_path, make, extra, needle):
     out = tmp_path / "out"
