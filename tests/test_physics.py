@@ -31,15 +31,17 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
 CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill": 0.5}
 
 
-# the options numerics.surface_blend and laplacian_normalisation = 'local' must keep the hydrostatics too
-BLEND_LOCAL = {"surface_blend": 0.9, "laplacian_normalisation": "local"}
-BLEND_PREVIOUS = {"surface_blend": 0.9, "surface_blend_target": "previous"}
+# the options must keep the hydrostatics too: the surface blend (towards P_s or P^n) and eq. 5's lattice
+# coefficient (the default until 2026-12-21, still selectable)
+OPTIONS_AT_REST = {"box, blend": {"surface_blend": 0.9},
+                   "box, blend to P^n": {"surface_blend": 0.9, "surface_blend_target": "previous"},
+                   "box, lattice coefficient": {"laplacian_normalisation": "lattice"}}
 
 
-@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", "box, blend + local", "box, blend to P^n"])
+@pytest.fixture(scope="module", params=["box", "horizontal_cylinder", *OPTIONS_AT_REST])
 def at_rest(request):
     tank = CYLINDER if request.param == "horizontal_cylinder" else BOX
-    options = {"box, blend + local": BLEND_LOCAL, "box, blend to P^n": BLEND_PREVIOUS}.get(request.param, {})
+    options = OPTIONS_AT_REST.get(request.param, {})
     displacement = []   # the deepest penetration of the tank surface before the hard wall corrects it [m]
     sim, a = run_case(tank, numerics={"spacing": 0.01, "t_end": 1.0, **options},
                       on_sample=lambda sim, s: displacement.append(float(sim.last.get("penetration", -1.0))))
@@ -135,10 +137,10 @@ def test_free_decay_cylinder_first_mode():
     """Half-full horizontal cylinder: omega1^2 R / g = 1.3557 (f1 = 1.197 Hz for R = 0.235 m): three seeded
     starts, the mean f1 within 1 %, each within 1.5 %, the mean damping ratio at most 1.5 %.
 
-    At l0 = 0.0075: at 0.01 one run's f1 scatters with a standard deviation of 0.56 % about a mean of
-    +0.89 % (four seeds; a 1e-12 m nudge of the particles moves it by 0.4 %: docs/accuracy.md, "One run is
-    one draw"), so three runs there pass or fail with the machine's rounding (+0.75 / -0.02 / +1.65 % on
-    an AMD EPYC, +0.64 / +0.25 / +0.68 % before).  At 0.0075 the scatter is 0.14 % about +0.40 %."""
+    At l0 = 0.0075: at 0.01 one run's f1 scatters with a standard deviation of 0.36 % about a mean of
+    +0.81 % (four seeds, the defaults of 2026-12-21; a 1e-12 m nudge of the particles moves it by 0.4 %:
+    docs/accuracy.md, "One run is one draw"), so three runs there pass or fail with the machine's
+    rounding.  At 0.0075 the four seeds give +0.25 % (SD 0.27 %)."""
     f_theory = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
     errors, gauge_errors, damping = _free_decays(CYLINDER, 0.05, f_theory, spacing=0.0075)
     assert abs(errors.mean()) < F1_TOLERANCE, f"f1 errors {np.round(100 * errors, 2)} %"
