@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from . import operators as ops
-from .operators import jacobi_pcg
+from .operators import floor_tiny, jacobi_pcg
 from .protocol import StaticSetup, register_backend
 from .static_walls import host_dtype, static_walls
 from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
@@ -194,7 +194,7 @@ class NumpyBackend:
         """
         key = (op, power, self.s.radii[op])
         if key not in g.w:
-            r = np.maximum(g.r, 1e-300)
+            r = floor_tiny(np, g.r)
             f = self._w(g, op) / (r * r if power == 2 else r)
             g.w[key] = [g.rij[:, k] * f for k in range(self.dim)]
         return g.w[key]

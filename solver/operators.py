@@ -19,6 +19,16 @@ import numpy as np
 
 from .kernels import KERNELS
 
+# the floor of |r|, |r|^2 and vector sizes in denominators, by dtype: a literal 1e-300 is 0 in float32 (and
+# 0 / 0 then NaN); the kernels' REAL_TINY (solver/cuda/mps_common.cuh) has the same two values
+_TINY = {np.dtype("float64"): 1e-300, np.dtype("float32"): float(np.finfo(np.float32).tiny)}
+
+
+def floor_tiny(xp, a):
+    """``a`` floored at 1e-300 (float64) or float32's smallest normal number: a denominator that a zero
+    vector or a coincident pair cannot make 0 in either precision."""
+    return xp.maximum(a, _TINY.get(np.dtype(a.dtype), 1e-300))
+
 
 def scatter_add(xp, index, values, size):
     """out[k] = sum of values where index == k; values of shape (P,) or (P, D)."""
@@ -44,7 +54,7 @@ def f_vector(xp, i, j, rij, r, w, n0, dim, size):
 
     ``rij`` is r_j - r_i, so particle i receives -rij/r W and j receives +rij/r W.
     """
-    e = rij * (w / xp.maximum(r, 1e-300))[:, None]
+    e = rij * (w / floor_tiny(xp, r))[:, None]
     return (dim / n0) * (scatter_add(xp, j, e, size) - scatter_add(xp, i, e, size))
 
 
@@ -80,7 +90,7 @@ def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
     symmetric, so each pair adds the same value to both of its particles.
     ``du`` is u_j - u_i.  Returns the per-pair value (scatter it to both ends).
     """
-    return (dim / n0) * xp.sum(du * rij, axis=1) / xp.maximum(r * r, 1e-300) * w
+    return (dim / n0) * xp.sum(du * rij, axis=1) / floor_tiny(xp, r * r) * w
 
 
 def wall_normal_velocity(xp, du, normal):
@@ -104,7 +114,7 @@ def pressure_gradient_pair(xp, rij, r, w, p_sum, n0, dim):
     puts on the wall is the exact reaction.  With ``p_sum`` = P_j - P^_i it is
     the pair term of Koshizuka & Oka's gradient for particle i.
     """
-    return rij * ((dim / n0) * p_sum / xp.maximum(r * r, 1e-300) * w)[:, None]
+    return rij * ((dim / n0) * p_sum / floor_tiny(xp, r * r) * w)[:, None]
 
 
 def neighbourhood_min(xp, p_self, i, j, in_ff, p_at_j, p_at_i, bi, in_fb, p_at_b):
@@ -148,7 +158,7 @@ def moment_matrix(xp, targets, rij, r, w, n0, dim, size):
     ``targets`` is the particle each (directed) pair term goes to; an unordered pair that counts
     for both of its particles appears twice (the outer product is the same at both ends).
     """
-    e = rij / xp.maximum(r, 1e-300)[:, None]
+    e = rij / floor_tiny(xp, r)[:, None]
     out = xp.zeros((size, dim, dim))
     for k in range(dim):
         for m in range(dim):
@@ -198,7 +208,7 @@ def gradient_of_one(xp, i, j, rij, r, w, n0, dim, size):
     Zero on a uniform arrangement; it points towards where particles crowd (the concentration
     gradient of particle shifting).  Unordered pairs: i receives +term, j receives -term.
     """
-    e = rij * (w / xp.maximum(r * r, 1e-300))[:, None]
+    e = rij * (w / floor_tiny(xp, r * r))[:, None]
     return (dim / n0) * (scatter_add(xp, i, e, size) - scatter_add(xp, j, e, size))
 
 
@@ -213,7 +223,7 @@ def shifting_displacement(xp, grad_one, normal, near_surface, coefficient, l0, m
     dn = xp.sum(dr * normal, axis=1)
     dr = dr - (near_surface * dn)[:, None] * normal
     size = xp.sqrt(xp.sum(dr * dr, axis=1))
-    return dr * xp.minimum(1.0, max_shift / xp.maximum(size, 1e-300))[:, None]
+    return dr * xp.minimum(1.0, max_shift / floor_tiny(xp, size))[:, None]
 
 
 def jacobi_pcg(xp, matvec, b, x0, diag, tol, maxiter):

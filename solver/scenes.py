@@ -29,6 +29,7 @@ from typing import ClassVar, Mapping
 import numpy as np
 
 from .errors import ConfigError
+from .operators import floor_tiny
 from .registry import registry
 
 SCENES, _register = registry()
@@ -145,7 +146,7 @@ class Scene:
             e[k] = h
             cols.append(self.signed_distance(p + e, xp) - self.signed_distance(p - e, xp))
         g = xp.stack(cols, axis=1)
-        return g / xp.maximum(xp.sqrt(xp.sum(g * g, axis=1, keepdims=True)), 1e-300)
+        return g / floor_tiny(xp, xp.sqrt(xp.sum(g * g, axis=1, keepdims=True)))
 
     def liquid_volume(self) -> float:
         """The rest liquid's exact volume [m^3] (2D: area times force_scale), which sets the particle mass."""

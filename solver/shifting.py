@@ -16,7 +16,7 @@ re-interpolated: the shift is O(A l0^2 |grad 1|), well below l0 per step).
 
 from __future__ import annotations
 
-from .operators import shifting_displacement
+from .operators import floor_tiny, shifting_displacement
 from .registry import registry
 
 SHIFTERS, register_shifter = registry()
@@ -32,7 +32,7 @@ def fickian(backend, nb, vectors, surface, number_density, n0, numerics, l0):
     """dr (Nf, D) [m] of :func:`solver.operators.shifting_displacement`; ``vectors`` = backend.shifting_vectors(nb)."""
     xp = backend.xp
     grad_one, f = vectors
-    normal = f / xp.maximum(xp.sqrt(xp.sum(f * f, axis=1)), 1e-300)[:, None]
+    normal = f / floor_tiny(xp, xp.sqrt(xp.sum(f * f, axis=1)))[:, None]
     near_surface = (number_density < numerics.f_vector_density_limit * n0).astype(grad_one.dtype)
     return shifting_displacement(xp, grad_one, normal, near_surface, numerics.shifting_coefficient, l0,
                                  numerics.shifting_max * l0)

@@ -323,7 +323,10 @@ class Simulation:
             force = force + self.mass * visc_wall
         weight = self.liquid_mass * body if body.ndim == 1 else self.mass * xp.sum(body, axis=0)
         force_momentum = weight - self.mass * xp.sum(u_new - self.vel, axis=0) / dt
-        self.pos, self.vel, self.pressure, self.pressure_dummy = pos_new, u_new, p, p_dummy
+        # positions and velocities stay in the backend's particle precision (float32: the float64 PPE solve of
+        # the NumPy backend's float32 would otherwise promote them after the first step)
+        self.pos, self.vel = be.asarray(pos_new), be.asarray(u_new)
+        self.pressure, self.pressure_dummy = p, p_dummy
         self.t += dt
         self.steps += 1
         self.last = {"n_star": n_star, "keep": keep, "surface_fluid": surf_f, "penetration": penetration}

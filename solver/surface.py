@@ -9,6 +9,7 @@ PPE altogether.
 
 from __future__ import annotations
 
+from .operators import floor_tiny
 from .registry import registry
 
 SURFACE_DETECTORS, register_detector = registry()
@@ -61,7 +62,7 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
     """
     from .motion import project
     size = xp.sqrt(xp.sum(f_vec * f_vec, axis=1))
-    normal = f_vec / xp.maximum(size, 1e-300)[:, None]
+    normal = f_vec / floor_tiny(xp, size)[:, None]
     return density * xp.maximum(-project(xp, normal, body), 0.0) * (0.5 * l0)
 
 

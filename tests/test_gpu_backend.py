@@ -316,6 +316,42 @@ def test_reduced_precision_close_to_float64(precision):
     assert rel_err(b["force"], a["force"]) <= 5e-2
 
 
+def _droplet_steps(backend, precision, steps=3):
+    """The 2D cylinder at rest with one fluid particle lifted into the air, alone (F = 0, no neighbours)."""
+    from solver.config import config_from_dict
+    from solver.simulation import Simulation
+
+    cfg = config_from_dict({"numerics": {"dimension": 2, "spacing": 0.02, "dt": 5e-4, "t_end": 1.0,
+                                         "precision": precision},
+                            "excitation": {"amplitude": 0.015, "frequency": 1.2}})
+    sim = Simulation(cfg, backend)
+    sim.settled = True
+    pos = sim.backend.to_host(sim.pos).astype(np.float64)
+    pos[0] = [pos[:, 0].mean(), pos[:, 1].max() + 0.1]
+    sim.pos = sim.backend.asarray(pos)
+    for _ in range(steps):
+        sim.step()
+    return sim
+
+
+@pytest.mark.parametrize("precision", ["mixed", "float32"])
+def test_reduced_precision_with_a_lone_droplet(precision):
+    """A splash droplet's zero F-vector: its surface value was 0 / 0 in float32 (a 1e-300 floor), the PPE NaN
+    at the first step from the 2D sloshing state (benchmarks/gpu.py, 2026-12-21).  Now the run goes on and
+    stays with float64's."""
+    from solver.backend import make_backend
+
+    ref = _droplet_steps(NumpyBackend(), "float64")
+    gpu = _droplet_steps(make_backend("cupy"), precision)
+    pos, p = gpu.backend.to_host(gpu.pos), gpu.backend.to_host(gpu.pressure)
+    assert np.all(np.isfinite(pos)) and np.all(np.isfinite(p))
+    assert p[0] == 0.0                       # the droplet is a free-surface particle
+    assert float(np.max(np.abs(pos - ref.pos))) <= 1e-4 * 0.02
+    # float32 positions move n* by ~1e-7, which the density term's rho gamma / dt^2 makes ~1e-3 of the pressure
+    # (NumPy's own float32 against its float64: 3.4e-3)
+    assert float(np.max(np.abs(p - ref.pressure))) <= 1e-2 * float(np.max(ref.pressure))
+
+
 def _motion_series(backend, steps=120):
     """A 3D box that surges, rolls, pitches and yaws at once (every term of the tank-frame body force)."""
     from solver.config import config_from_dict

@@ -558,3 +558,27 @@ def test_a_liquid_sliding_past_the_wall_has_no_divergence():
         first_row = inner & (fluid[:, 1] < 0.5 * 0.01)
         assert np.all(be.divergence(nb, onto, walls)[:be.nf][first_row] < -1.0)
     assert worst_full > 0.1, "the wall at rest does give the sliding liquid a divergence"
+
+
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_zero_vectors_and_coincident_pairs_stay_finite(dtype):
+    """A splash droplet with no neighbours has F = 0, and two particles may coincide (r = 0): the surface
+    value, the normals and the pair operators are then 0, not NaN, in float32 too (a literal 1e-300 floor is
+    0 in float32; it made the CuPy float32 PPE NaN in the 2D sloshing state)."""
+    f = np.array([[0.0, 0.0], [3e-3, 4e-3]], dtype)     # the second: outward normal (0.6, 0.8)
+    body = np.array([0.0, -9.81], dtype)
+    p_s = SURFACE_PRESSURES["half_cell"](np, f, body, 1000.0, 0.01)
+    assert np.all(np.isfinite(p_s)) and p_s[0] == 0.0
+    assert p_s[1] == pytest.approx(1000.0 * 9.81 * 0.8 * 0.005, rel=1e-5)
+    # a coincident pair (0, 1) and a regular one (0, 2)
+    i, j = np.array([0, 0]), np.array([1, 2])
+    rij = np.array([[0.0, 0.0], [0.006, 0.008]], dtype)
+    r = np.sqrt(np.sum(rij * rij, axis=1))
+    w = np.array([1.0, 0.5], dtype)
+    assert np.all(np.isfinite(ops.f_vector(np, i, j, rij, r, w, 10.0, 2, 3)))
+    assert np.all(np.isfinite(ops.gradient_of_one(np, i, j, rij, r, w, 10.0, 2, 3)))
+    assert np.all(np.isfinite(ops.velocity_divergence(np, i, j, rij, r, w, rij, 10.0, 2)))
+    assert np.all(np.isfinite(ops.pressure_gradient_pair(np, rij, r, w, np.ones(2, dtype), 10.0, 2)))
+    dr = ops.shifting_displacement(np, np.zeros((1, 2), dtype), np.zeros((1, 2), dtype), np.zeros(1, dtype),
+                                   0.1, 0.01, 0.002)
+    assert np.all(np.isfinite(dr))
