@@ -215,16 +215,19 @@ def test_ppe_matrix_matches_numpy(dim):
     assert abs(av_g.to_scipy() - av_r).max() <= RTOL * abs(av_r).max()
 
 
-@pytest.mark.parametrize("path", ["fast", "cupyx"])
+@pytest.mark.parametrize("path", ["fast", "fast_direct", "cupyx"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_pcg_paths_match_scipy(path, dim, monkeypatch):
+    """fast: the iterations replayed as CUDA graphs (the default); fast_direct: each kernel launched."""
     import scipy.sparse.linalg as spla
 
     rng = np.random.default_rng(20264 + dim)
     s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
-    monkeypatch.setenv("SWEEPMPS_CG", path)
+    monkeypatch.setenv("SWEEPMPS_CG", path.split("_")[0])
+    monkeypatch.setenv("SWEEPMPS_CG_GRAPH", "0" if path == "fast_direct" else "1")
     g2 = CupyBackend()
-    assert g2.cg_path == path
+    assert g2.cg_path == path.split("_")[0]
+    assert g2.cg_graph == (path != "fast_direct")
     g2.setup(s)
     b = rng.normal(size=a_r.shape[0]) * keep
     x0 = rng.normal(size=a_r.shape[0]) * keep
@@ -242,6 +245,28 @@ def test_pcg_paths_match_scipy(path, dim, monkeypatch):
     # zero right-hand side
     x, it, res = g2.pcg(a_g, cp.zeros(a_r.shape[0]), cp.asarray(x0), d_g, tol, 100)
     assert it == 0 and res == 0.0 and float(cp.abs(x).max()) == 0.0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cg_graph_replays_the_direct_launches(dim):
+    """The captured graphs run the same kernels in the same order: the same solution and count as launching
+    each kernel, whether the solve stops inside a graph or at maxiter.  (Not to the bit: the dot products'
+    per-block atomics add in no fixed order, so two direct solves differ in the last bits too.)"""
+    rng = np.random.default_rng(777 + dim)
+    s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
+    b = cp.asarray(rng.normal(size=a_r.shape[0]) * keep)
+    x0 = cp.asarray(rng.normal(size=a_r.shape[0]) * keep)
+    out = {}
+    for graph in (True, False):
+        g2 = CupyBackend(cg_graph=graph)
+        g2.setup(s)
+        out[graph] = [g2.pcg(a_g, b, x0, d_g, tol, maxiter) for tol, maxiter in ((1e-10, 5000), (1e-10, 13))]
+        assert g2.cg_graph == graph            # capture worked (it falls back to direct launches otherwise)
+    for (xg, itg, resg), (xd, itd, resd) in zip(out[True], out[False]):
+        assert abs(itg - itd) <= 1
+        assert rel_err(written(xg), written(xd)) <= 1e-9
+    assert out[True][1][1] == out[False][1][1] == 13
+    assert out[True][0][2] <= 1e-10
 
 
 def test_constructor_cg_option():

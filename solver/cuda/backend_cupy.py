@@ -18,7 +18,10 @@ Design (docs/performance.md):
   free surface and dry walls;
 * CG: ``fast`` (default) -- two fused kernels per iteration, scalars kept on the device, the
   residual read back only every ``cg_check`` iterations (finished iterations are device-side no-ops,
-  so x and the iteration count are those of NumPy's loop); ``cupyx`` --
+  so x and the iteration count are those of NumPy's loop), the iteration number on the device, and
+  ``cg_check`` iterations captured once per solve as a CUDA graph that is replayed (one launch from Python
+  per ``cg_check`` iterations: launching each kernel from Python took longer than the GPU's work);
+  ``cupyx`` --
   ``cupyx.scipy.sparse.linalg.cg`` with the Jacobi preconditioner as a LinearOperator
   (choose with ``CupyBackend(cg="cupyx")`` or the environment variable ``SWEEPMPS_CG=cupyx``).
 
@@ -344,13 +347,24 @@ class Kernels:
         self.f["cg_init"](_grid(a.n, LANES), (BLOCK,), (a.indptr, a.indices, a.data, b, x0, inv, np.int32(a.n),
                                                           x, r, z, S))
 
-    def cg_spmv(self, a, z, p_old, p_new, ap, S, k, tol):
-        self.f["cg_spmv"](_grid(a.n, LANES), (BLOCK,), (a.indptr, a.indices, a.data, z, p_old, p_new, ap, S,
-                                                          np.int32(k), np.int32(a.n), np.float64(tol)))
+    def cg_iteration(self, a, z, p0, p1, ap, x, r, inv, S, K, kmax, tol):
+        """One CG iteration (cg_spmv, cg_update) as a callable with its arguments built once: the iteration
+        number lives in K on the device, so every call launches the same two kernels (and a CUDA graph can
+        replay them)."""
+        n = a.n
+        for nm, v in (("z", z), ("p0", p0), ("p1", p1), ("ap", ap), ("x", x), ("r", r), ("inv", inv)):
+            _check(nm, v, self.cgreal, (n,))
+        _check("K", K, np.int32, (2,))
+        spmv, update = self.f["cg_spmv"], self.f["cg_update"]
+        g_spmv, g_update, block = _grid(n, LANES), _grid(n), (BLOCK,)
+        tail = (S, K, np.int32(kmax), np.int32(n), np.float64(tol))
+        a_spmv = (a.indptr, a.indices, a.data, z, p0, p1, ap) + tail
+        a_update = (x, r, z, inv, p0, p1, ap) + tail
 
-    def cg_update(self, n, x, r, z, inv, p, ap, S, k, tol):
-        self.f["cg_update"](_grid(n), (BLOCK,), (x, r, z, inv, p, ap, S, np.int32(k), np.int32(n),
-                                                   np.float64(tol)))
+        def iteration():
+            spmv(g_spmv, block, a_spmv)
+            update(g_update, block, a_update)
+        return iteration
 
 
 @register_backend("cupy")
@@ -358,7 +372,8 @@ class CupyBackend:
     xp = cp
     check_every = 20
 
-    def __init__(self, device: int | None = None, cg: str | None = None, cg_check: int = 8):
+    def __init__(self, device: int | None = None, cg: str | None = None, cg_check: int = 8,
+                 cg_graph: bool | None = None):
         self.device_id = 0 if device is None else int(device)
         cp.cuda.Device(self.device_id).use()
         props = cp.cuda.runtime.getDeviceProperties(self.device_id)
@@ -369,6 +384,10 @@ class CupyBackend:
         if self.cg_path not in ("fast", "cupyx"):
             raise ValueError(f"CG path {self.cg_path!r}: expected 'fast' or 'cupyx' (SWEEPMPS_CG)")
         self.cg_check = int(cg_check)
+        # the fast CG replays its iterations as a captured CUDA graph of cg_check iterations (one launch from
+        # Python per graph instead of two per iteration); SWEEPMPS_CG_GRAPH=0 launches each kernel instead
+        self.cg_graph = (os.environ.get("SWEEPMPS_CG_GRAPH", "1") != "0") if cg_graph is None else bool(cg_graph)
+        self._capture_stream = None
         self.n_builds = 0
         self.poison = False          # tests: fill outputs with NaN / -1 before each launch
         self._last_iters = 8
@@ -566,23 +585,31 @@ class CupyBackend:
         x0 = cp.ascontiguousarray(cp.asarray(x0, dtype=cg))
         inv = 1.0 / cp.asarray(diag, dtype=cg)
         S = cp.zeros(1 + 3 * (maxiter + 2), cp.float64)
-        x, r, z, ap = (cp.empty(n, cg) for _ in range(4))
-        p = (cp.empty(n, cg), cp.empty(n, cg))
-        K = self.k
-        K.cg_init(a, b, x0, inv, x, r, z, S)
-        k = 0
+        K = cp.zeros(2, cp.int32)
+        x, r, z, ap, p0, p1 = (cp.empty(n, cg) for _ in range(6))
+        self.k.cg_init(a, b, x0, inv, x, r, z, S)
+        iteration = self.k.cg_iteration(a, z, p0, p1, ap, x, r, inv, S, K, maxiter, tol)
+        block = max(1, self.cg_check)
+        graph = self._cg_graph(iteration, block) if self.cg_graph else None
+        queued = 0
         chunk = max(1, min(self._last_iters, maxiter))
         found = None
-        while k < maxiter:
-            m = min(chunk, maxiter - k)
-            for kk in range(k, k + m):
-                K.cg_spmv(a, z, p[(kk + 1) % 2], p[kk % 2], ap, S, kk, tol)
-                K.cg_update(n, x, r, z, inv, p[kk % 2], ap, S, kk, tol)
-            k += m
-            sh = cp.asnumpy(S[:3 * k + 3])
+        while queued < maxiter:
+            m = min(chunk, maxiter - queued)
+            if graph is not None:
+                # whole graphs: iterations past maxiter are device-side no-ops (k >= kmax)
+                launches = -(-m // block)
+                for _ in range(launches):
+                    graph.launch()
+                m = launches * block
+            else:
+                for _ in range(m):
+                    iteration()
+            queued = min(queued + m, maxiter)
+            sh = cp.asnumpy(S[:3 * queued + 3])
             if sh[0] == 0.0:
                 return cp.zeros(n, cg), 0, 0.0
-            res = np.sqrt(sh[2::3][:k + 1]) / math.sqrt(sh[0])
+            res = np.sqrt(sh[2::3][:queued + 1]) / math.sqrt(sh[0])
             hit = np.nonzero(res <= tol)[0]
             if hit.size:
                 found = int(hit[0])
@@ -592,6 +619,25 @@ class CupyBackend:
             found = maxiter
         self._last_iters = max(1, found)
         return x, found, float(res[found])
+
+    def _cg_graph(self, iteration, count: int):
+        """``count`` CG iterations captured as a CUDA graph on a side stream (launched on the current one);
+        None, and direct launches from then on, where capture is not available."""
+        if self._capture_stream is None:
+            self._capture_stream = cp.cuda.Stream(non_blocking=True)
+        stream = self._capture_stream
+        try:
+            with stream:
+                stream.begin_capture()
+                try:
+                    for _ in range(count):
+                        iteration()
+                finally:
+                    graph = stream.end_capture()
+            return graph
+        except (cp.cuda.runtime.CUDARuntimeError, cp.cuda.driver.CUDADriverError):
+            self.cg_graph = False
+            return None
 
     def _pcg_cupyx(self, a, b, x0, diag, tol, maxiter):
         from cupyx.scipy.sparse.linalg import LinearOperator, cg

@@ -3,11 +3,17 @@
 //
 // Two kernels per iteration k; the scalars live in one zeroed device array S (double):
 //   S[0] = b.b,  S[1 + 3k] = r_k.z_k,  S[2 + 3k] = r_k.r_k,  S[3 + 3k] = p_k.A p_k
-// Iteration k runs only while |r_k| / |b| > tol (a device-side test), so the host may queue more
-// iterations than needed and read S back only every few iterations: finished iterations are no-ops and
-// x stops exactly where NumPy's loop stops.
+// Iteration k runs only while |r_k| / |b| > tol and k < kmax (a device-side test), so the host may queue
+// more iterations than needed and read S back only every few iterations: finished iterations are no-ops
+// and x stops exactly where NumPy's loop stops.
+// The iteration number lives on the device too, in K (int[2]): cg_spmv reads k = K[0] and hands it to
+// cg_update in K[1]; cg_update advances K[0] to k + 1 once its iteration has run.  Each kernel reads one
+// slot and writes the other (one thread writes), so no block sees a half-written k.  With k off the
+// argument list every launch of an iteration is the same, and the host can replay a captured CUDA graph
+// of several iterations instead of launching each kernel from Python.
 //   cg_spmv   (k): p_k = z_k + beta_k p_{k-1} (beta_0 = 0), Ap = A p_k, S[3+3k] += p_k.Ap
 //   cg_update (k): alpha = rz_k / pAp_k, x += alpha p_k, r -= alpha Ap, z = inv r, S[1+3(k+1)] += r.z, S[2+3(k+1)] += r.r
+// p_k alternates between two buffers, p0 (k even) and p1 (k odd).
 // SpMV: LANES consecutive threads per row (rows of ~40 entries).
 #include "mps_common.cuh"
 
@@ -60,10 +66,14 @@ extern "C" __global__ void cg_init(const int* __restrict__ rp, const int* __rest
 
 extern "C" __global__ void cg_spmv(const int* __restrict__ rp, const int* __restrict__ ci,
                                    const cgreal* __restrict__ av, const cgreal* __restrict__ z,
-                                   const cgreal* __restrict__ p_old, cgreal* __restrict__ p_new,
-                                   cgreal* __restrict__ ap, double* __restrict__ S, const int k, const int n,
-                                   const double tol) {
-    if (cg_done(S, k, tol)) return;
+                                   cgreal* __restrict__ p0, cgreal* __restrict__ p1,
+                                   cgreal* __restrict__ ap, double* __restrict__ S, int* __restrict__ K,
+                                   const int kmax, const int n, const double tol) {
+    const int k = K[0];
+    if (blockIdx.x == 0 && threadIdx.x == 0) K[1] = k;
+    if (k >= kmax || cg_done(S, k, tol)) return;
+    const cgreal* __restrict__ p_old = (k & 1) ? p0 : p1;
+    cgreal* __restrict__ p_new = (k & 1) ? p1 : p0;
     const cgreal beta = k > 0 ? (cgreal)(S[1 + 3 * k] / S[1 + 3 * (k - 1)]) : (cgreal)0;
     const int gt = blockIdx.x * blockDim.x + threadIdx.x;
     const int row = gt / LANES, lane = gt % LANES;
@@ -90,10 +100,14 @@ extern "C" __global__ void cg_spmv(const int* __restrict__ rp, const int* __rest
 }
 
 extern "C" __global__ void cg_update(cgreal* __restrict__ x, cgreal* __restrict__ r, cgreal* __restrict__ z,
-                                     const cgreal* __restrict__ inv, const cgreal* __restrict__ p,
-                                     const cgreal* __restrict__ ap, double* __restrict__ S, const int k,
-                                     const int n, const double tol) {
-    if (cg_done(S, k, tol)) return;
+                                     const cgreal* __restrict__ inv, const cgreal* __restrict__ p0,
+                                     const cgreal* __restrict__ p1, const cgreal* __restrict__ ap,
+                                     double* __restrict__ S, int* __restrict__ K, const int kmax, const int n,
+                                     const double tol) {
+    const int k = K[1];
+    if (k >= kmax || cg_done(S, k, tol)) return;
+    if (blockIdx.x == 0 && threadIdx.x == 0) K[0] = k + 1;
+    const cgreal* __restrict__ p = (k & 1) ? p1 : p0;
     const double alpha_d = S[1 + 3 * k] / S[3 + 3 * k];
     const cgreal alpha = (cgreal)alpha_d;
     const int i = blockIdx.x * blockDim.x + threadIdx.x;
