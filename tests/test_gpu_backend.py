@@ -215,17 +215,20 @@ def test_ppe_matrix_matches_numpy(dim):
     assert abs(av_g.to_scipy() - av_r).max() <= RTOL * abs(av_r).max()
 
 
-@pytest.mark.parametrize("path", ["fast", "fast_direct", "cupyx"])
+@pytest.mark.parametrize("path", ["fast", "fast_direct", "fast_strided", "cupyx"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_pcg_paths_match_scipy(path, dim, monkeypatch):
-    """fast: the iterations replayed as CUDA graphs (the default); fast_direct: each kernel launched."""
+    """fast: the iterations replayed as CUDA graphs (the default); fast_direct: each kernel launched;
+    fast_strided: three blocks, each looping over many rows."""
     import scipy.sparse.linalg as spla
 
     rng = np.random.default_rng(20264 + dim)
     s, ref, gpu, keep, a_r, d_r, a_g, d_g = ppe_pair(dim, rng)
     monkeypatch.setenv("SWEEPMPS_CG", path.split("_")[0])
     monkeypatch.setenv("SWEEPMPS_CG_GRAPH", "0" if path == "fast_direct" else "1")
+    monkeypatch.setenv("SWEEPMPS_CG_BLOCKS", "3" if path == "fast_strided" else "0")
     g2 = CupyBackend()
+    assert g2.cg_blocks == (3 if path == "fast_strided" else 0)
     assert g2.cg_path == path.split("_")[0]
     assert g2.cg_graph == (path != "fast_direct")
     g2.setup(s)

@@ -347,7 +347,7 @@ class Kernels:
         self.f["cg_init"](_grid(a.n, LANES), (BLOCK,), (a.indptr, a.indices, a.data, b, x0, inv, np.int32(a.n),
                                                           x, r, z, S))
 
-    def cg_iteration(self, a, z, p0, p1, ap, x, r, inv, S, K, kmax, tol):
+    def cg_iteration(self, a, z, p0, p1, ap, x, r, inv, S, K, kmax, tol, blocks: int = 0):
         """One CG iteration (cg_spmv, cg_update) as a callable with its arguments built once: the iteration
         number lives in K on the device, so every call launches the same two kernels (and a CUDA graph can
         replay them)."""
@@ -357,6 +357,8 @@ class Kernels:
         _check("K", K, np.int32, (2,))
         spmv, update = self.f["cg_spmv"], self.f["cg_update"]
         g_spmv, g_update, block = _grid(n, LANES), _grid(n), (BLOCK,)
+        if blocks > 0:       # the kernels loop grid-stride: fewer blocks, fewer atomics on S
+            g_spmv, g_update = (min(g_spmv[0], blocks),), (min(g_update[0], blocks),)
         tail = (S, K, np.int32(kmax), np.int32(n), np.float64(tol))
         a_spmv = (a.indptr, a.indices, a.data, z, p0, p1, ap) + tail
         a_update = (x, r, z, inv, p0, p1, ap) + tail
@@ -388,6 +390,8 @@ class CupyBackend:
         # Python per graph instead of two per iteration); SWEEPMPS_CG_GRAPH=0 launches each kernel instead
         self.cg_graph = (os.environ.get("SWEEPMPS_CG_GRAPH", "1") != "0") if cg_graph is None else bool(cg_graph)
         self._capture_stream = None
+        # blocks of the CG kernels (0: one row group per thread group, as many blocks as that takes)
+        self.cg_blocks = int(os.environ.get("SWEEPMPS_CG_BLOCKS", "0"))
         self.n_builds = 0
         self.poison = False          # tests: fill outputs with NaN / -1 before each launch
         self._last_iters = 8
@@ -588,7 +592,7 @@ class CupyBackend:
         K = cp.zeros(2, cp.int32)
         x, r, z, ap, p0, p1 = (cp.empty(n, cg) for _ in range(6))
         self.k.cg_init(a, b, x0, inv, x, r, z, S)
-        iteration = self.k.cg_iteration(a, z, p0, p1, ap, x, r, inv, S, K, maxiter, tol)
+        iteration = self.k.cg_iteration(a, z, p0, p1, ap, x, r, inv, S, K, maxiter, tol, self.cg_blocks)
         block = max(1, self.cg_check)
         graph = self._cg_graph(iteration, block) if self.cg_graph else None
         queued = 0

@@ -14,7 +14,8 @@
 //   cg_spmv   (k): p_k = z_k + beta_k p_{k-1} (beta_0 = 0), Ap = A p_k, S[3+3k] += p_k.Ap
 //   cg_update (k): alpha = rz_k / pAp_k, x += alpha p_k, r -= alpha Ap, z = inv r, S[1+3(k+1)] += r.z, S[2+3(k+1)] += r.r
 // p_k alternates between two buffers, p0 (k even) and p1 (k odd).
-// SpMV: LANES consecutive threads per row (rows of ~40 entries).
+// SpMV: LANES consecutive threads per row (rows of ~40 entries).  Both kernels loop grid-stride, so the host
+// may launch fewer blocks than rows (CupyBackend.cg_blocks): one atomic per block and quantity on S.
 #include "mps_common.cuh"
 
 #ifndef LANES
@@ -75,26 +76,33 @@ extern "C" __global__ void cg_spmv(const int* __restrict__ rp, const int* __rest
     const cgreal* __restrict__ p_old = (k & 1) ? p0 : p1;
     cgreal* __restrict__ p_new = (k & 1) ? p1 : p0;
     const cgreal beta = k > 0 ? (cgreal)(S[1 + 3 * k] / S[1 + 3 * (k - 1)]) : (cgreal)0;
+    // grid-stride over row groups (the launch may have fewer blocks than rows / (BLOCK / LANES): fewer
+    // atomics on S); every lane of a warp runs the same number of rounds, as the shuffles need
     const int gt = blockIdx.x * blockDim.x + threadIdx.x;
-    const int row = gt / LANES, lane = gt % LANES;
-    cgreal s = 0;
-    if (row < n) {
-        if (k > 0) {
-            for (int q = rp[row] + lane, e = rp[row + 1]; q < e; q += LANES) {
-                const int j = ci[q];
-                s += av[q] * (z[j] + beta * p_old[j]);
-            }
-        } else {
-            for (int q = rp[row] + lane, e = rp[row + 1]; q < e; q += LANES) s += av[q] * z[ci[q]];
-        }
-    }
-    s = group_sum(s);
+    const int lane = gt % LANES;
+    const int groups = (gridDim.x * blockDim.x) / LANES;
+    const int rounds = (n + groups - 1) / groups;
     double pap = 0;
-    if (row < n && lane == 0) {
-        const cgreal pi = k > 0 ? z[row] + beta * p_old[row] : z[row];
-        p_new[row] = pi;
-        ap[row] = s;
-        pap = (double)pi * (double)s;
+    for (int it = 0; it < rounds; ++it) {
+        const int row = gt / LANES + it * groups;
+        cgreal s = 0;
+        if (row < n) {
+            if (k > 0) {
+                for (int q = rp[row] + lane, e = rp[row + 1]; q < e; q += LANES) {
+                    const int j = ci[q];
+                    s += av[q] * (z[j] + beta * p_old[j]);
+                }
+            } else {
+                for (int q = rp[row] + lane, e = rp[row + 1]; q < e; q += LANES) s += av[q] * z[ci[q]];
+            }
+        }
+        s = group_sum(s);
+        if (row < n && lane == 0) {
+            const cgreal pi = k > 0 ? z[row] + beta * p_old[row] : z[row];
+            p_new[row] = pi;
+            ap[row] = s;
+            pap += (double)pi * (double)s;
+        }
     }
     block_atomic_add(S + 3 + 3 * k, pap);
 }
@@ -110,16 +118,15 @@ extern "C" __global__ void cg_update(cgreal* __restrict__ x, cgreal* __restrict_
     const cgreal* __restrict__ p = (k & 1) ? p1 : p0;
     const double alpha_d = S[1 + 3 * k] / S[3 + 3 * k];
     const cgreal alpha = (cgreal)alpha_d;
-    const int i = blockIdx.x * blockDim.x + threadIdx.x;
     double rz = 0, rr = 0;
-    if (i < n) {
+    for (int i = blockIdx.x * blockDim.x + threadIdx.x, stride = gridDim.x * blockDim.x; i < n; i += stride) {
         x[i] += alpha * p[i];
         const cgreal ri = r[i] - alpha * ap[i];
         const cgreal zi = inv[i] * ri;
         r[i] = ri;
         z[i] = zi;
-        rz = (double)ri * (double)zi;
-        rr = (double)ri * (double)ri;
+        rz += (double)ri * (double)zi;
+        rr += (double)ri * (double)ri;
     }
     block_atomic_add(S + 1 + 3 * (k + 1), rz);
     block_atomic_add(S + 2 + 3 * (k + 1), rr);
