@@ -218,8 +218,9 @@ def test_ppe_matrix_matches_numpy(dim):
 @pytest.mark.parametrize("path", ["fast", "fast_direct", "fast_strided", "cupyx"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_pcg_paths_match_scipy(path, dim, monkeypatch):
-    """fast: the iterations replayed as CUDA graphs (the default); fast_direct: each kernel launched;
-    fast_strided: three blocks, each looping over many rows."""
+    """fast: the iterations replayed as CUDA graphs on as many blocks as rows take; fast_direct: each kernel
+    launched; fast_strided: three blocks, each looping over many rows.  (The default, four blocks per
+    multiprocessor, is the path of every other test here.)"""
     import scipy.sparse.linalg as spla
 
     rng = np.random.default_rng(20264 + dim)
@@ -229,6 +230,9 @@ def test_pcg_paths_match_scipy(path, dim, monkeypatch):
     monkeypatch.setenv("SWEEPMPS_CG_BLOCKS", "3" if path == "fast_strided" else "0")
     g2 = CupyBackend()
     assert g2.cg_blocks == (3 if path == "fast_strided" else 0)
+    monkeypatch.delenv("SWEEPMPS_CG_BLOCKS")
+    sm = cp.cuda.runtime.getDeviceProperties(0)["multiProcessorCount"]
+    assert CupyBackend().cg_blocks == 4 * sm       # the default
     assert g2.cg_path == path.split("_")[0]
     assert g2.cg_graph == (path != "fast_direct")
     g2.setup(s)

@@ -390,8 +390,10 @@ class CupyBackend:
         # Python per graph instead of two per iteration); SWEEPMPS_CG_GRAPH=0 launches each kernel instead
         self.cg_graph = (os.environ.get("SWEEPMPS_CG_GRAPH", "1") != "0") if cg_graph is None else bool(cg_graph)
         self._capture_stream = None
-        # blocks of the CG kernels (0: one row group per thread group, as many blocks as that takes)
-        self.cg_blocks = int(os.environ.get("SWEEPMPS_CG_BLOCKS", "0"))
+        # blocks of the CG kernels, which loop grid-stride: four per multiprocessor by default (the fastest of
+        # 1-16 on an H200, docs/performance.md); 0: as many as one row group per thread group takes
+        blocks = os.environ.get("SWEEPMPS_CG_BLOCKS", "")
+        self.cg_blocks = int(blocks) if blocks else 4 * int(props["multiProcessorCount"])
         self.n_builds = 0
         self.poison = False          # tests: fill outputs with NaN / -1 before each launch
         self._last_iters = 8
