@@ -58,8 +58,8 @@ MODELS = {
     "new": ({}, {}),
     # the defaults until 2026-12-21: eq. 5's lattice coefficient in every fluid row
     "lattice": ({"laplacian_normalisation": "lattice"}, {}),
-    # the option numerics.surface_blend on the defaults
-    "blend": ({"surface_blend": 0.9}, {}),
+    # the defaults until 2026-12-21 (fifth session): no surface blend
+    "no_blend": ({"surface_blend": 0.0}, {}),
     # the defaults before the accuracy work
     "old": ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
              "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
@@ -146,9 +146,10 @@ def main():
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
     ap.add_argument("--models", choices=("new", "both", "all"), default="new",
                     help="both: also the defaults before the accuracy work; all: and the defaults with eq. 5's "
-                    "lattice coefficient (until 2026-12-21) and with surface_blend = 0.9; in the same process")
+                    "lattice coefficient (until 2026-12-21) and without the surface blend (until 2026-12-21, fifth "
+                    "session); in the same process")
     args = ap.parse_args()
-    names = {"new": ["new"], "both": ["new", "old"], "all": ["new", "lattice", "blend", "old"]}[args.models]
+    names = {"new": ["new"], "both": ["new", "old"], "all": ["new", "lattice", "no_blend", "old"]}[args.models]
     rows = measure_interleaved(names, args.steps, args.windows)
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))

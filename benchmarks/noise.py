@@ -76,7 +76,8 @@ OPTIONS = {
     # noise-options-defaults-2026-12-21.json ran with both options as the defaults for an hour: "defaults" there
     # is the blend + local, "sharp_lattice" the defaults before
     "lattice": {"laplacian_normalisation": "lattice"},
-    "blend_0.9": {"surface_blend": 0.9},
+    "blend_0.9": {"surface_blend": 0.9, "surface_blend_target": "surface"},   # the blend towards P_s
+    "no_blend": {"surface_blend": 0.0},   # the defaults until 2026-12-21 (fifth session)
 }
 SEEDS = (12345, 1, 2)
 

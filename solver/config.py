@@ -163,16 +163,17 @@ class NumericsConfig:
     f_vector_density_limit: float = _f(0.97, "-",
                                        "The F-vector test applies only to particles with n* < this times n0.",
                                        check=positive)
-    surface_blend: float = _f(0.0, "-", "Fluid particles with beta n0 <= n* < this times n0 are held towards the "
-                              "surface pressure by a PPE penalty k (P - P_s) that grows from 0 to a Dirichlet "
-                              "condition as n* falls to beta n0 (k = c n* s/(1 - s), s = (this - n*/n0)/(this - "
-                              "beta), at most 0.98): a particle crossing the free-surface threshold changes the "
-                              "pressure field continuously instead of in one step (0: off, the reference's sharp "
-                              "switch; 0.9 is measured in docs/accuracy.md).",
+    surface_blend: float = _f(0.9, "-", "Fluid particles with beta n0 <= n* < this times n0 are held by a PPE "
+                              "penalty k (P - target) that grows from 0 to a Dirichlet condition as n* falls to "
+                              "beta n0 (k = c n* s/(1 - s), s = (this - n*/n0)/(this - beta), at most 0.98; the "
+                              "target: numerics.surface_blend_target): a particle crossing the free-surface "
+                              "threshold changes the pressure field continuously instead of in one step (0: off, "
+                              "the reference's sharp switch; measured in docs/accuracy.md).",
                               check=lambda v: 0 <= v <= 1 or "must lie in [0, 1]")
-    surface_blend_target: str = _f("surface", "-", "What numerics.surface_blend's penalty pulls a band particle's "
-                                   "pressure towards; see solver.surface.SURFACE_BLEND_TARGETS ('surface': its "
-                                   "surface value P_s; 'previous': its own pressure of the previous step).")
+    surface_blend_target: str = _f("previous", "-", "What numerics.surface_blend's penalty pulls a band particle's "
+                                   "pressure towards; see solver.surface.SURFACE_BLEND_TARGETS ('previous': its own "
+                                   "pressure of the previous step, so the penalty vanishes at rest; 'surface': its "
+                                   "surface value P_s).")
     surface_share_max: float = _f(0.0, "-", "A fluid particle whose free-surface neighbours carry more than this share "
                                   "of its PPE row's diagonal becomes a free-surface particle too (thin sheets and "
                                   "splashes the detectors miss); 0: off.", check=closed_unit)

@@ -301,13 +301,14 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
 # The surface blend's case over 100 steps, not 200: on an H100 (2026-12-21) its force agrees with NumPy's to
 # 2e-15 for 150 steps, then a rounding-sized difference grows tenfold or more every 10 steps (2e-12 at step
 # 160, 3e-5 at 190): the two runs part as any two particle runs do, and with the blend this case parts
-# sooner (the blend on the lattice coefficient: 2e-10 at step 200).  The 'previous' target's case (added
-# 2026-12-21, fourth session) has not run on a GPU yet.
-@pytest.mark.parametrize("dim,spacing,numerics,steps", [(2, 0.02, {}, 200), (3, 0.03, {}, 200),
-                                                        (2, 0.02, {"sound_speed": 60.0}, 200),
-                                                        (2, 0.02, {"surface_blend": 0.9}, 100),
-                                                        (2, 0.02, {"surface_blend": 0.9, "surface_blend_target": "previous"}, 100),
-                                                        (2, 0.02, {"laplacian_normalisation": "lattice"}, 200)])
+# sooner (the blend on the lattice coefficient: 2e-10 at step 200).  Since 2026-12-21 (fifth session) the blend
+# towards P^n is the default: the 2D defaults' case runs 100 steps, and the case without the blend 200.
+@pytest.mark.parametrize("dim,spacing,numerics,steps", [(2, 0.02, {}, 100), (3, 0.03, {}, 200),
+                                                        (2, 0.02, {"surface_blend": 0.0}, 200),
+                                                        (2, 0.02, {"sound_speed": 60.0, "surface_blend": 0.0}, 200),
+                                                        (2, 0.02, {"surface_blend_target": "surface"}, 100),
+                                                        (2, 0.02, {"laplacian_normalisation": "lattice",
+                                                                   "surface_blend": 0.0}, 200)])
 def test_whole_case_matches_numpy(dim, spacing, numerics, steps):
     from solver.backend import make_backend
 

@@ -33,8 +33,8 @@ CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "f
 
 # the options must keep the hydrostatics too: the surface blend (towards P_s or P^n) and eq. 5's lattice
 # coefficient (the default until 2026-12-21, still selectable)
-OPTIONS_AT_REST = {"box, blend": {"surface_blend": 0.9},
-                   "box, blend to P^n": {"surface_blend": 0.9, "surface_blend_target": "previous"},
+OPTIONS_AT_REST = {"box, no blend": {"surface_blend": 0.0},
+                   "box, blend to P_s": {"surface_blend_target": "surface"},
                    "box, lattice coefficient": {"laplacian_normalisation": "lattice"}}
 
 
@@ -378,8 +378,9 @@ def test_surface_blend_smooths_the_force_where_particles_cross_the_surface_thres
     threshold changes the pressure field in one step, and the wall force jumps in the steps where the
     surface set changes (docs/accuracy.md: 35 against 10 N at l0 = 0.01).  With it the jumps at those steps
     must shrink, at about the same rate of changes."""
-    plain, plain_quiet, plain_rate = _force_jumps_at_surface_changes({})
-    blend, blend_quiet, blend_rate = _force_jumps_at_surface_changes({"surface_blend": 0.9})
+    plain, plain_quiet, plain_rate = _force_jumps_at_surface_changes({"surface_blend": 0.0})
+    blend, blend_quiet, blend_rate = _force_jumps_at_surface_changes({"surface_blend": 0.9,
+                                                                      "surface_blend_target": "surface"})
     assert plain > 3.0 * plain_quiet, (plain, plain_quiet)       # the jumps this option is for are there
     assert blend < 0.6 * plain, (blend, plain)
     assert 0.7 < blend_rate / plain_rate < 1.4, (blend_rate, plain_rate)
