@@ -46,8 +46,10 @@ COMBOS = [   # (label, numerics overrides, output overrides)
     ("eq. 4 as written", {**OLD, "gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
      {"wall_force": "pair_reaction"}),
     ("old defaults (min_pressure)", OLD, {"wall_force": "pair_reaction"}),
-    ("new defaults, eps = 0.2 (until 2026-12-18)", {"gradient_repulsion": 0.2, "laplacian_normalisation": "lattice"}, {}),
-    ("new defaults, eq. 5's lattice coefficient (until 2026-12-21)", {"laplacian_normalisation": "lattice"}, {}),
+    ("new defaults, eps = 0.2 (until 2026-12-18)", {"gradient_repulsion": 0.2, "laplacian_normalisation": "lattice",
+                                                   "surface_blend": 0.0}, {}),
+    ("new defaults, eq. 5's lattice coefficient (until 2026-12-21)", {"laplacian_normalisation": "lattice",
+                                                                     "surface_blend": 0.0}, {}),
     ("new defaults without the surface blend (until 2026-12-21)", {"surface_blend": 0.0}, {}),
     ("new defaults (the blend towards P^n since 2026-12-21)", {}, {}),
 ]
