@@ -18,9 +18,10 @@ Design (docs/performance.md):
   free surface and dry walls;
 * CG: ``fast`` (default) -- two fused kernels per iteration, scalars kept on the device, the
   residual read back only every ``cg_check`` iterations (finished iterations are device-side no-ops,
-  so x and the iteration count are those of NumPy's loop), the iteration number on the device, and
+  so x and the iteration count are those of NumPy's loop), the iteration number on the device,
   ``cg_check`` iterations captured once per solve as a CUDA graph that is replayed (one launch from Python
-  per ``cg_check`` iterations: launching each kernel from Python took longer than the GPU's work);
+  per ``cg_check`` iterations: in 2D launching each kernel from Python took longer than the GPU's work),
+  and both kernels looping grid-stride over ``cg_blocks`` blocks (one atomic per block on the scalars);
   ``cupyx`` --
   ``cupyx.scipy.sparse.linalg.cg`` with the Jacobi preconditioner as a LinearOperator
   (choose with ``CupyBackend(cg="cupyx")`` or the environment variable ``SWEEPMPS_CG=cupyx``).
