@@ -18,11 +18,10 @@ import argparse
 import datetime
 import json
 import os
-import time
 
 import numpy as np
 
-from benchmarks.gpu import ROOT, card_slug, cg_bench, commit_id, reference_cfg
+from benchmarks.gpu import ROOT, advance, card_slug, cg_bench, commit_id, reference_cfg
 
 
 def main(argv=None):
@@ -50,18 +49,13 @@ def main(argv=None):
                 be.cg_blocks = blocks
                 s = Simulation(reference_cfg(dim), be)
                 s.load_state(state)
-                for _ in range(20):                  # compiles, captures, warms the allocator
-                    s.step()
+                advance(s, 20)                       # compiles, captures, warms the allocator
                 s.load_state(state)
-                cp.cuda.get_current_stream().synchronize()
-                t = time.perf_counter()
-                its = 0
-                for _ in range(n):
-                    its += s.step()["cg_iterations"]
-                cp.cuda.get_current_stream().synchronize()
-                row = {"dim": dim, "from_t": t0, "steps": n, "config": label, "cg_graph": graph, "cg_blocks": blocks,
-                       "repeat": rep, "ms_per_step": 1e3 * (time.perf_counter() - t) / n,
-                       "cg_iterations_per_step": its / n, "graph_in_use": s.backend.cg_graph}
+                its = []
+                done, wall = advance(s, n, iters=its)
+                row = {"dim": dim, "from_t": t0, "steps": done, "config": label, "cg_graph": graph, "cg_blocks": blocks,
+                       "repeat": rep, "ms_per_step": 1e3 * wall / done,
+                       "cg_iterations_per_step": float(np.mean(its)), "graph_in_use": s.backend.cg_graph}
                 res["rows"].append(row)
                 print(json.dumps(row), flush=True)
         # us per CG iteration against the number of blocks, on the PPE of one step from the state
