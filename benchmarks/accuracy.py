@@ -38,7 +38,6 @@ import os
 import platform
 import re
 import socket
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -125,6 +124,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--docs", default=str(ROOT / "docs"))
     args = ap.parse_args(argv)
+    from benchmarks.convergence import source_commit
+    commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
     if args.quick:
         spacings, dt, decay_end, dts, dt_spacing = [0.02, 0.015, 0.01], 1e-3, 2.6, [2e-3, 1e-3, 5e-4], 0.015
         forced_spacings, forced_end = [0.02, 0.015, 0.0125], 4.2
@@ -213,7 +214,6 @@ def main(argv=None) -> int:
                                                         f"({v['wall_per_simulated_s']:.2f} s per simulated s)"
                                                         if v else "none of the runs"))
     suffix = "" if args.quick else "-full"
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     result = {"benchmark": "accuracy", "mode": "quick" if args.quick else "full", "host": tag,
               "commit": commit, "date": time.strftime("%Y-%m-%d"),
               "machine": platform.platform(), "cpu_count": os.cpu_count(), "backend": args.backend,

@@ -282,10 +282,11 @@ def run_tasks(tasks, jobs: int, worker=None) -> list:
 
 
 def source_commit() -> str:
-    """The commit the code runs at, "+modified" where tracked files other than results (benchmarks/results,
-    which a benchmark writes before a later one reads the commit) differ from it."""
+    """The commit the code runs at, "+modified" where tracked files other than results (benchmarks/results and
+    the figures in docs/, which a benchmark writes before a later one reads the commit) differ from it."""
     git = lambda *a: subprocess.run(["git", *a], capture_output=True, text=True, cwd=ROOT).stdout.strip()   # noqa: E731
-    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)benchmarks/results")
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)benchmarks/results",
+                  ":(exclude)docs/*.png")
     return git("rev-parse", "--short", "HEAD") + ("+modified" if changed else "")
 
 

@@ -22,7 +22,6 @@ import json
 import platform
 import socket
 import statistics
-import subprocess
 import time
 from pathlib import Path
 
@@ -153,7 +152,8 @@ def main():
     rows = measure_interleaved(names, args.steps, args.windows)
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    from benchmarks.convergence import source_commit
+    commit = source_commit()   # "+modified" where the code differs from the commit
     print(f"{'case':36s} {'particles':>9s} {'median':>8s} {'best':>8s} {'ratio':>6s} {'CG it':>6s}  "
           f"phases of the best window (ms/step)")
     for r in rows:

@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import time
 
 import numpy as np
@@ -344,7 +343,8 @@ def main(argv=None) -> int:
     ap.add_argument("--phase-split", action="store_true", help="split the noise into its phase-locked part and the rest")
     ap.add_argument("--bands", action="store_true", help="the reference case's noise by frequency band, over l0 and dt")
     args = ap.parse_args(argv)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    from benchmarks.convergence import source_commit
+    commit = source_commit()   # "+modified" where the code differs from the commit
     if args.bands:
         key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"],   # noqa: E731
                          tuple(sorted(dict(r.get("overrides", ())).items())))

@@ -21,7 +21,6 @@ import json
 import math
 import platform
 import socket
-import subprocess
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -122,7 +121,8 @@ def main():
     with ProcessPoolExecutor(args.jobs) as pool:
         for kind, label, spacing, out in pool.map(one, tasks):
             rows.setdefault((label, spacing), {})[kind] = out
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    from benchmarks.convergence import source_commit
+    commit = source_commit()   # "+modified" where the code differs from the commit
     hdr = (f"{'models':28s} {'l0':>6s} | {'f1 cyl':>8s} {'f1 box':>8s} | {'Fz cyl':>7s} {'Fz box':>7s} "
            f"{'Pb cyl':>7s} {'Pb box':>7s} {'v_rms cyl':>9s}")
     print(hdr)
