@@ -225,14 +225,16 @@ class NumpyBackend:
             out += fk * fk
         return (d / n0) * np.sqrt(out)
 
-    def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
-        """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), and minus its wall part summed.
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0):
+        """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), the fluid pairs' part with
+        nu + nu_fluid, and minus its wall part summed.
 
-        The second value times the particle mass is the viscous force of the liquid on the tank.  The
-        sums of :func:`solver.operators.laplacian`, one velocity component at a time.
+        The second value times the particle mass is the viscous force of the liquid on the tank (``nu_fluid``
+        takes no part in it).  The sums of :func:`solver.operators.laplacian`, one velocity component at a time.
         """
         nf, d = self.nf, self.dim
-        c = nu * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+        c_unit = 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+        c, c_f = nu * c_unit, (nu + nu_fluid) * c_unit
         w = self._w(nb.ff, "laplacian")
         wb = self._w(nb.fb, "laplacian")
         acc = np.empty((nf, d))
@@ -241,8 +243,8 @@ class NumpyBackend:
             u = vel[:, k]
             diff = (u.take(nb.ff.j) - u.take(nb.ff.i)) * w
             diff_b = u.take(nb.fb.i) * wb           # walls at rest: (0 - u_i) W, with the sign below
-            acc[:, k] = c * (np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf)
-                             - np.bincount(nb.fb.i, diff_b, minlength=nf))
+            acc[:, k] = (c_f * (np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf))
+                         - c * np.bincount(nb.fb.i, diff_b, minlength=nf))
             wall[k] = c * diff_b.sum()
         return acc, wall
 

@@ -195,6 +195,11 @@ class NumericsConfig:
     boundary_model: str = _f("hydrostatic_dummy", "-",
                              "Wall and dummy treatment; see solver.boundary.BOUNDARY_MODELS.")
     stabiliser: str = _f("collision", "-", "Guard against too-close pairs; see solver.stabilisers.STABILISERS.")
+    velocity_filter: float = _f(0.0, "-", "A Laplacian filter of the velocity over fluid pairs only: eq. 5's viscous "
+                                "term with nu_f = velocity_filter * l0 * sqrt(g l0) added on the fluid-fluid pairs, "
+                                "none on the wall pairs, so it exerts no force on the tank, conserves the liquid's "
+                                "momentum, vanishes as l0^1.5 and leaves irrotational flow (lap u = 0) alone; it "
+                                "damps particle-scale velocity noise (0: none).", check=non_negative)
     shifting: str = _f("fickian", "-", "Particle shifting; see solver.shifting.SHIFTERS ('fickian': Lind et al.).")
     shifting_coefficient: float = _f(0.1, "-", "Shifting: dr = -A l0^2 <grad 1> per step, this is A.",
                                      check=non_negative)

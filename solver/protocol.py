@@ -113,9 +113,10 @@ class Backend(Protocol):
         (:func:`solver.operators.gradient_of_one`, :func:`solver.operators.f_vector`)."""
 
     # -- explicit part -----------------------------------------------------------------------------
-    def viscous_acceleration(self, nb, vel, nu: float):
-        """(nu <lap u>_i of eq. 5 for fluid particles, walls at rest, (Nf, D) [m/s^2]; minus its wall part
-        summed, (D,)) (:func:`solver.operators.laplacian`)."""
+    def viscous_acceleration(self, nb, vel, nu: float, nu_fluid: float = 0.0):
+        """((nu + nu_fluid) <lap u>_i over the fluid pairs plus nu <lap u>_i over the wall pairs (walls at rest) of
+        eq. 5 for fluid particles, (Nf, D) [m/s^2]; minus the wall part summed, (D,))
+        (:func:`solver.operators.laplacian`; ``nu_fluid``: numerics.velocity_filter's fluid-only term)."""
 
     def collision(self, nb, vel, distance: float, restitution: float):
         """(dv (Nf, D) [m/s] of the collision model for pairs closer than ``distance`` [m]; the walls'

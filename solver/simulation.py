@@ -79,6 +79,8 @@ class Simulation:
         self.xp = xp
         fl = cfg.fluid
         self.rho, self.nu, self.g = fl.density, fl.viscosity, fl.gravity
+        # numerics.velocity_filter: a fluid-pairs-only viscosity nu_f = filter * l0 sqrt(g l0), vanishing as l0^1.5
+        self.nu_filter = n.velocity_filter * n.spacing * math.sqrt(fl.gravity * n.spacing)
         # each fluid particle carries an equal share of the rest liquid's exact volume (2D: times the
         # tank's length): the lattice of a curved tank holds a little more or less than l0^D a particle
         self.particle_volume = self.scene.liquid_volume() / self.nf   # [m^3]
@@ -233,8 +235,8 @@ class Simulation:
         self.nbrs = be.neighbour_list(pos_star) if self.nbrs is None else self.nbrs.update(pos_star)
         nb = be.pairs(self.nbrs, pos_star)
         visc_wall = None
-        if self.nu > 0:
-            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu)
+        if self.nu > 0 or self.nu_filter > 0:
+            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu, self.nu_filter)
             u_star += dt * visc
             pos_star += (dt * dt) * visc
         # 2. stabiliser

@@ -86,9 +86,10 @@ def compare_operators(ref, gpu, s, pos, rng, nbrs_g=None):
     assert rel_err(written(gpu.f_vector_norm(nb_g)), ref.f_vector_norm(nb_r)) <= RTOL
     c_g = cp.asnumpy(gpu.fluid_wall_contact(nb_g))
     assert c_g.dtype == bool and np.array_equal(c_g, ref.fluid_wall_contact(nb_r))
-    a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3)
-    a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3)
-    assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL
+    for nu_f in (0.0, 2e-3):    # numerics.velocity_filter's fluid-pairs-only term
+        a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3, nu_f)
+        a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3, nu_f)
+        assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL, nu_f
     for walls in ("full", "normal"):
         assert rel_err(written(gpu.divergence(nb_g, vel_g, walls)), ref.divergence(nb_r, vel, walls)) <= RTOL, walls
     p_fw = rng.uniform(0, 1000, nf + nw)

@@ -247,6 +247,16 @@ def test_numpy_backend_operators_match_the_pair_functions(dim):
     acc, acc_wall = be.viscous_acceleration(nb, vel, nu)
     _close(acc, nu * (a_i + a_j + a_b))
     _close(acc_wall, -nu * a_b.sum(axis=0))
+    # numerics.velocity_filter: an extra viscosity on the fluid pairs only; the wall part is nu's alone
+    nu_f = 3e-4
+    acc, acc_wall = be.viscous_acceleration(nb, vel, nu, nu_f)
+    _close(acc, (nu + nu_f) * (a_i + a_j) + nu * a_b)
+    _close(acc_wall, -nu * a_b.sum(axis=0))
+    # the filter alone: no force on the tank, and the liquid's momentum kept (pairwise opposite terms)
+    acc, acc_wall = be.viscous_acceleration(nb, vel, 0.0, nu_f)
+    assert np.all(acc_wall == 0)
+    assert np.abs(acc.sum(axis=0)).max() <= 1e-12 * np.abs(acc).sum()
+    assert np.abs(acc).max() > 0
     # divergence of fluid and wall rows
     re, n0 = s.radii["gradient"], s.n0["gradient"]
     w, wb = kern(r, re), kern(rb, re)

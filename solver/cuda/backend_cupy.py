@@ -227,7 +227,7 @@ class Kernels:
             pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
             self.R(rmax2), self.R(re_n), self.R(re_l), self.R(f_coef), wall_static, n_out, fnorm_out, contact_out))
 
-    def viscous(self, pos, vel, bpos, L, nf, nw, rmax2, re_l, coef, acc_out, wall_out):
+    def viscous(self, pos, vel, bpos, L, nf, nw, rmax2, re_l, coef, coef_wall, acc_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
         _check("vel", vel, self.real, (nf, self.dim))
         self._lists(L, nf, nw)
@@ -235,7 +235,7 @@ class Kernels:
         _check("wall_out", wall_out, np.float64, (self.dim,))
         self.f["viscous"](_grid(nf), (BLOCK,), (
             pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_l),
-            self.R(coef), acc_out, wall_out))
+            self.R(coef), self.R(coef_wall), acc_out, wall_out))
 
     def divergence_rows(self, pos, vel, bpos, L, nf, nw, rmax2, re_g, coef, wall_normal, normal_walls, out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -534,14 +534,14 @@ class CupyBackend:
             raise ValueError(f"expected shape {tuple(shape)}, got {tuple(v.shape)}")
         return v
 
-    def viscous_acceleration(self, nb: Neighbours, vel, nu: float):
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0):
         s, nf, d = self.s, self.nf, self.dim
         vel = self._vec(vel, (nf, d))
-        coef = nu * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        c_unit = 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
         acc = self._out((nf, d), self.dtype)
         wall = cp.zeros(d, cp.float64)
-        self.k.viscous(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["laplacian"], coef,
-                       acc, wall)
+        self.k.viscous(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["laplacian"],
+                       (nu + nu_fluid) * c_unit, nu * c_unit, acc, wall)
         return acc, wall.astype(self.dtype, copy=False)
 
     def divergence(self, nb: Neighbours, vel, walls: str = "full"):

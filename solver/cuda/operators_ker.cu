@@ -69,11 +69,13 @@ extern "C" __global__ void density_rows(const real* __restrict__ pos, const real
     }
 }
 
-// acc_i = coef sum_j (u_j - u_i) W_l + coef sum_b (0 - u_i) W_l  (coef = nu 2D/(n0 lambda0));
-// wall_out (DIM doubles, zeroed) += -sum_i coef sum_b (0 - u_i) W_l
+// acc_i = coef sum_j (u_j - u_i) W_l + coef_wall sum_b (0 - u_i) W_l  (coef = (nu + nu_fluid) 2D/(n0 lambda0),
+// coef_wall = nu 2D/(n0 lambda0): numerics.velocity_filter acts on the fluid pairs only);
+// wall_out (DIM doubles, zeroed) += -sum_i coef_wall sum_b (0 - u_i) W_l
 extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __restrict__ vel,
                                    const real* __restrict__ bpos, LISTS, const int nf, const real rmax2,
-                                   const real re_l, const real coef, real* __restrict__ acc_out,
+                                   const real re_l, const real coef, const real coef_wall,
+                                   real* __restrict__ acc_out,
                                    double* __restrict__ wall_out) {
     const int i = blockIdx.x * blockDim.x + threadIdx.x;
     double wb[DIM];
@@ -105,8 +107,8 @@ extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __r
         }
 #pragma unroll
         for (int k = 0; k < DIM; ++k) {
-            acc_out[(long long)i * DIM + k] = coef * a[k] + coef * ab[k];
-            wb[k] = -(double)(coef * ab[k]);
+            acc_out[(long long)i * DIM + k] = coef * a[k] + coef_wall * ab[k];
+            wb[k] = -(double)(coef_wall * ab[k]);
         }
     }
 #pragma unroll
