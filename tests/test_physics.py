@@ -35,7 +35,8 @@ CYLINDER = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "f
 # coefficient (the default until 2026-12-21, still selectable)
 OPTIONS_AT_REST = {"box, no blend": {"surface_blend": 0.0},
                    "box, blend to P_s": {"surface_blend_target": "surface"},
-                   "box, lattice coefficient": {"laplacian_normalisation": "lattice"}}
+                   "box, lattice coefficient": {"laplacian_normalisation": "lattice"},
+                   "box, velocity filter": {"velocity_filter": 0.1}}
 
 
 @pytest.fixture(scope="module", params=["box", "horizontal_cylinder", *OPTIONS_AT_REST])
@@ -87,6 +88,18 @@ def test_liquid_stays_in_the_tank_and_still(at_rest):
     # MPS starts from a disordered lattice and settles: the liquid must be quiet after the first half second
     assert mean_speed[a["time"] > 0.5].max() < 0.02 * math.sqrt(G * depth), f"{name}: rms speed {mean_speed.max():.3f}"
     assert abs(a["volume"][-1] / a["volume"][0] - 1) < 0.01, "volume conserved within 1 %"
+
+
+def test_velocity_filter_settles_the_liquid_at_rest():
+    """numerics.velocity_filter = 0.1 (a viscosity on the fluid pairs only, 3.1e-4 m^2/s at l0 = 0.01): the box
+    left at rest for 4 s is under the accuracy issue's bound of 0.01 sqrt(g h) rms over 3-4 s.  Without the
+    filter the surface row keeps moving: 0.016 sqrt(g h) over 3-4 s (docs/accuracy.md, "A velocity filter
+    over fluid pairs")."""
+    sim, a = run_case(BOX, numerics={"spacing": 0.01, "t_end": 4.0, "velocity_filter": 0.1})
+    late = a["time"] > 3.0
+    rms = math.sqrt(2 * a["kinetic_energy"][late].mean() / sim.liquid_mass) / math.sqrt(G * sim.scene.fill_depth)
+    assert rms < 0.01, f"rms speed {rms:.4f} sqrt(g h) over 3-4 s"
+    assert sim.nu_filter == pytest.approx(0.1 * 0.01 * math.sqrt(G * 0.01))
 
 
 def _fitted_frequency(t, x, f_guess):
