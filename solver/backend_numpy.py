@@ -233,8 +233,9 @@ class NumpyBackend:
         takes no part in it).  The sums of :func:`solver.operators.laplacian`, one velocity component at a time.
         """
         nf, d = self.nf, self.dim
-        c_unit = 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
-        c, c_f = nu * c_unit, (nu + nu_fluid) * c_unit
+        # nu_fluid = 0 gives the bits of the code before the filter: c as it was, and c_f's term adds zeros
+        c = nu * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
+        c_f = nu_fluid * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
         w = self._w(nb.ff, "laplacian")
         wb = self._w(nb.fb, "laplacian")
         acc = np.empty((nf, d))
@@ -243,8 +244,10 @@ class NumpyBackend:
             u = vel[:, k]
             diff = (u.take(nb.ff.j) - u.take(nb.ff.i)) * w
             diff_b = u.take(nb.fb.i) * wb           # walls at rest: (0 - u_i) W, with the sign below
-            acc[:, k] = (c_f * (np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf))
-                         - c * np.bincount(nb.fb.i, diff_b, minlength=nf))
+            fluid_pairs = np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf)
+            acc[:, k] = c * (fluid_pairs - np.bincount(nb.fb.i, diff_b, minlength=nf))
+            if nu_fluid:
+                acc[:, k] += c_f * fluid_pairs
             wall[k] = c * diff_b.sum()
         return acc, wall
 

@@ -537,11 +537,13 @@ class CupyBackend:
     def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0):
         s, nf, d = self.s, self.nf, self.dim
         vel = self._vec(vel, (nf, d))
-        c_unit = 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        # nu_fluid = 0: both coefficients are the one coefficient of the code before the filter, bit for bit
+        coef_wall = nu * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        coef = (nu + nu_fluid) * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
         acc = self._out((nf, d), self.dtype)
         wall = cp.zeros(d, cp.float64)
         self.k.viscous(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["laplacian"],
-                       (nu + nu_fluid) * c_unit, nu * c_unit, acc, wall)
+                       coef, coef_wall, acc, wall)
         return acc, wall.astype(self.dtype, copy=False)
 
     def divergence(self, nb: Neighbours, vel, walls: str = "full"):
