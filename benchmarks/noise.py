@@ -54,7 +54,7 @@ import time
 
 import numpy as np
 
-from benchmarks.convergence import CYL, ROOT, _cfg, _run, decay, run_tasks
+from benchmarks.convergence import CYL, ROOT, _cfg, _run, decay, run_tasks, source_commit
 
 # name -> numerics overrides (sound_speed 65.87 sqrt(g h) is c = 100 m/s in the half-full cylinder)
 OPTIONS = {
@@ -343,7 +343,6 @@ def main(argv=None) -> int:
     ap.add_argument("--phase-split", action="store_true", help="split the noise into its phase-locked part and the rest")
     ap.add_argument("--bands", action="store_true", help="the reference case's noise by frequency band, over l0 and dt")
     args = ap.parse_args(argv)
-    from benchmarks.convergence import source_commit
     commit = source_commit()   # "+modified" where the code differs from the commit
     if args.bands:
         key = lambda r: (r.get("spacing_m", r.get("spacing")), r.get("dt_s", r.get("dt")), r["seed"],   # noqa: E731
