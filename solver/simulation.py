@@ -20,6 +20,7 @@ as the body force -a_tank(t).  The physics only talks to the backend object.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -110,6 +111,14 @@ class Simulation:
         self.shifter = shifting.SHIFTERS[n.shifting]
         self.surface_pressure = surface.SURFACE_PRESSURES[n.surface_pressure]
         self.blend_target = surface.SURFACE_BLEND_TARGETS[n.surface_blend_target]
+        # the 'previous' target's lag limits the step (surface.blend_step_limit): an adaptive step keeps under it,
+        # a fixed one above it is warned of (it may go unstable: docs/accuracy.md, the stress table)
+        self.blend_dt_max = (surface.blend_step_limit(self.l0, self.g)
+                             if n.surface_blend > 0 and n.surface_blend_target == "previous" else math.inf)
+        if not n.adaptive_dt and n.dt > self.blend_dt_max:
+            warnings.warn(f"numerics.dt = {n.dt:g} s is above the surface blend's step limit {self.blend_dt_max:.3g} s "
+                          f"at l0 = {self.l0:g} m (solver.surface.blend_step_limit): the run may go unstable; take a "
+                          "smaller dt or numerics.adaptive_dt = true", RuntimeWarning, stacklevel=2)
         # <grad 1> and the F-vector, for shifting and the surface's normal
         self.need_vectors = n.shifting != "none" or n.surface_pressure != "zero"
         self.speed_limit = n.speed_limit or 10.0 * math.sqrt(self.g * self.scene.characteristic_size)
@@ -218,7 +227,7 @@ class Simulation:
         if not n.adaptive_dt:
             return n.dt
         umax = float(self.xp.sqrt(self.xp.max(self.xp.sum(self.vel * self.vel, axis=1))))
-        return min(n.dt, n.courant_max * self.l0 / max(umax, 1e-12))
+        return min(n.dt, n.courant_max * self.l0 / max(umax, 1e-12), self.blend_dt_max)
 
     # --------------------------------------------------------------------- step
     def step(self) -> dict:

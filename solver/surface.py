@@ -9,6 +9,8 @@ PPE altogether.
 
 from __future__ import annotations
 
+import math
+
 from .operators import floor_tiny
 from .registry import registry
 
@@ -67,6 +69,18 @@ def half_cell_surface_pressure(xp, f_vec, body, density, l0):
 
 
 SURFACE_BLEND_MAX = 0.98   # the largest blend weight: the penalty then is 49 times the row's diagonal
+
+
+def blend_step_limit(l0: float, g: float) -> float:
+    """The largest step [s] at which the 'previous' blend target's lag stays under the shortest surface wave's period.
+
+    That target holds a band particle's pressure at its P^n with weight s per step, so the pressure follows the
+    PPE with a lag of dt / (1 - s) steps' time, at most dt / (1 - SURFACE_BLEND_MAX) at the threshold.  The
+    shortest gravity wave the particles carry (wavelength 2 l0, k = pi / l0) has the period
+    T = 2 pi / sqrt(g k) = 2 sqrt(pi l0 / g); a lag past T feeds that wave, so dt <= (1 - SURFACE_BLEND_MAX) T:
+    2.26e-3 s at l0 = 0.01 (measured in docs/accuracy.md, the stress table).  An adaptive step keeps under it.
+    """
+    return (1.0 - SURFACE_BLEND_MAX) * 2.0 * math.sqrt(math.pi * l0 / g)
 
 
 SURFACE_BLEND_TARGETS, register_blend_target = registry()

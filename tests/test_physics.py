@@ -337,6 +337,25 @@ def test_surface_share_keeps_a_violent_case_stable():
     assert share == pytest.approx(1.0, abs=0.05)
 
 
+def test_adaptive_step_keeps_under_the_blend_limit_and_stays_stable():
+    """The blend towards P^n lags the PPE by dt / (1 - s) (solver.surface.blend_step_limit): with dt allowed up
+    to 4e-3 s at l0 = 0.01 the adaptive step (cut only by the Courant limit) blew up at t = 0.24 s in the
+    reference case (a particle at 23.7 m/s, benchmarks/stress.py's dt_0.004_adaptive); kept under the blend's
+    limit, the step is that limit from the start and the run goes on with the tank's weight on it."""
+    limit = surface.blend_step_limit(0.01, G)
+    assert limit == pytest.approx(0.02 * 2 * math.sqrt(math.pi * 0.01 / G))
+    steps = []
+    sim, a = run_case(CYLINDER, excitation={"amplitude": 0.015, "frequency": 1.2},
+                      numerics={"spacing": 0.01, "dt": 4e-3, "adaptive_dt": True, "t_end": 1.0},
+                      output={"interval": 0.01}, on_sample=lambda s, _: steps.append(s.time_step()))
+    assert a["time"][-1] == pytest.approx(1.0, abs=0.01) and np.all(np.isfinite(a["force"]))
+    assert max(steps) == pytest.approx(limit) and np.all(a["dt"][1:] <= limit * (1 + 1e-12))   # [0]: t = 0, dt as set
+    weight = -a["force_momentum"][a["time"] > 0.5, 2].mean() / (sim.liquid_mass * G)
+    assert weight == pytest.approx(1.0, abs=0.05)
+    with pytest.warns(RuntimeWarning, match="step limit"):
+        Simulation(config_from_dict({"numerics": {"dimension": 2, "spacing": 0.02, "dt": 4e-3}}), make_backend("numpy"))
+
+
 def test_sound_speed_keeps_the_hydrostatic_pressure():
     """numerics.sound_speed adds k (P - P^n) to the fluid rows: at rest the term cancels, so the bottom
     pressure stays rho g h (without the k P^n on the right the pressure would be screened far below it),
