@@ -27,7 +27,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 REFERENCE = DATA / "reference_2d_1.2hz.npz"
-EARLY_WINDOW = 0.025     # [s] the part of the series that agrees to rounding on every machine
+EARLY_WINDOW = 0.015     # [s] the part of the series that agrees to rounding on every machine: on a second
+# machine (NumPy 2.4.6, 2026-12-22) the force agrees to 7e-12 of its scale up to 15 ms and 4e-10 at 20 ms, and a
+# discrete event (a particle crossing a threshold) between 20 and 25 ms amplifies that to 5e-8
 
 
 def rounding_fingerprint() -> str:

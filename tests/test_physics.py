@@ -305,15 +305,16 @@ def test_reference_case_is_unchanged():
     """The 2D reference case (1.2 Hz, 2 s, defaults) against the force series stored at the last deliberate
     change of the physics (tests/make_reference.py): restructuring must not change results.
 
-    Its first 25 ms agree with the canonical series to 1e-8 of each series' scale on every machine (measured
-    1e-10 on another CPU, where the runs part after 50 ms: a particle run amplifies rounding).  Where this
+    Its first 15 ms (make_reference.EARLY_WINDOW) agree with the canonical series to 1e-8 of each series' scale
+    on every machine (measured 1e-10 at 25 ms on one other CPU; on another, 6e-10 at 15 ms and 5e-8 at 25 ms:
+    a particle run amplifies rounding at its discrete events).  Where this
     machine's rounding environment has its own stored series (same fingerprint), the whole 2 s must agree
     bit for bit."""
     from make_reference import EARLY_WINDOW, REFERENCE, machine_reference, reference_series
     now = reference_series()
     stored = np.load(REFERENCE)
     early = stored["time"] <= EARLY_WINDOW + 1e-12
-    assert early.sum() >= 5
+    assert early.sum() >= 4     # 0, 5, 10 and 15 ms
     for key in stored.files:
         a, b = np.asarray(now[key], float)[early], np.asarray(stored[key], float)[early]
         scale = max(float(np.abs(np.asarray(stored[key], float)).max()), 1e-300)
