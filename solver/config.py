@@ -144,6 +144,14 @@ class NumericsConfig:
                                       "S_i = sum_j W_ij r_ij^2 over the particle's own neighbours: the Laplacian of "
                                       "a quadratic is exact wherever the neighbourhood's first moment vanishes).",
                                       choices=("lattice", "local"))
+    density_reference: str = _f("auto", "-", "The number density of a particle with a full neighbourhood, which the "
+                                "PPE's density term holds n* at and the free-surface thresholds are fractions of: "
+                                "'lattice' (eq. 6's n0 of the initial cubic lattice, the reference), 'relaxed' (the "
+                                "kernel sum of the arrangement that particle shifting relaxes a jittered lattice to "
+                                "at the same density, solver.operators.relaxed_density_ratio: 1.4 % below n0 in 3D), "
+                                "or 'auto': 'relaxed' in 3D, where the liquid leaves the cubic lattice and 'lattice' "
+                                "compresses it by 1.3 %, 'lattice' in 2D, where it keeps the square lattice's n0 "
+                                "(measured in docs/accuracy.md).", choices=("auto", "lattice", "relaxed"))
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
     gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7), per step "
                       "(used when density_relaxation_time = 0).", check=closed_unit)

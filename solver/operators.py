@@ -13,6 +13,7 @@ and takes an array module ``xp``.  Equation numbers are those of Tian & Wan
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -150,6 +151,61 @@ def lattice_constants(kernel: str, re: float, l0: float, dim: int):
     half = grid[:, -1] <= 1e-12 * l0
     f = (dim / n0) * (-(grid[half] / r[half, None]) * w[half, None]).sum(axis=0)
     return n0, lambda0, float(np.linalg.norm(f))
+
+
+# the relaxed arrangement's n / n0 of the defaults' weight function and radius, as relaxed_density_ratio computes
+# them (tests/test_operators.py recomputes these): a table, so that no simulation pays the relaxation at setup
+RELAXED_DENSITY_RATIO = {("tian_wan", 2.1, 2): 1.00509, ("tian_wan", 2.1, 3): 0.98615}
+
+RELAXATION_BOX = {2: 24, 3: 10}      # lattice sites along each side of the periodic box
+RELAXATION_ITERATIONS = 500          # shifting iterations (the ratio still drifts by 0.1 % per further 500)
+
+
+def relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int, *, use_table: bool = True) -> float:
+    """n_relaxed / n0  [-]: the mean number density of the arrangement that particle shifting relaxes a jittered
+    lattice to, at the lattice's own density, over the lattice's n0 (:func:`lattice_constants`).
+
+    A liquid's particles do not stay on the initial cubic lattice: shifting and the pressure rearrange them, and
+    the rearranged arrangement's kernel sum at the same density is not the lattice's.  A PPE whose density term
+    holds n* at the lattice's n0 then compresses (or expands) the liquid until the rearranged n* reaches it.
+    The box is periodic (RELAXATION_BOX sites a side, l0 = 1), the start the lattice jittered by 0.25 l0 in each
+    direction (seed 0), and each of RELAXATION_ITERATIONS steps moves every particle by Lind et al.'s
+    dr = -A l0^2 <grad 1> with the defaults' A = 0.1, at most 0.1 l0: the shifting the solver applies every step.
+    """
+    key = (kernel, round(float(re_over_l0), 6), int(dim))
+    if use_table and RELAXED_DENSITY_RATIO.get(key) is not None:
+        return RELAXED_DENSITY_RATIO[key]
+    return _relaxed_density_ratio(*key)
+
+
+@functools.lru_cache(maxsize=None)
+def _relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int) -> float:
+    from scipy.spatial import cKDTree
+
+    m = RELAXATION_BOX[dim]
+    side = float(m)
+    ax = np.arange(m) + 0.5
+    lattice = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
+    kern, re = KERNELS[kernel], float(re_over_l0)
+    n0 = lattice_constants(kernel, re, 1.0, dim)[0]
+
+    def density_and_gradient_of_one(x):
+        pairs = cKDTree(x, boxsize=side).query_pairs(re, output_type="ndarray")
+        i, j = pairs[:, 0], pairs[:, 1]
+        rij = x[j] - x[i]
+        rij -= side * np.round(rij / side)
+        r = np.linalg.norm(rij, axis=1)
+        w = kern(r, re)
+        return (particle_number_density(np, i, j, w, len(x)), gradient_of_one(np, i, j, rij, r, w, n0, dim, len(x)))
+
+    x = (lattice + np.random.default_rng(0).uniform(-0.25, 0.25, lattice.shape)) % side
+    for _ in range(RELAXATION_ITERATIONS):
+        _, grad_one = density_and_gradient_of_one(x)
+        dr = -0.1 * grad_one
+        size = np.linalg.norm(dr, axis=1)
+        dr *= np.minimum(1.0, 0.1 / np.maximum(size, 1e-300))[:, None]
+        x = (x + dr) % side
+    return float(density_and_gradient_of_one(x)[0].mean() / n0)
 
 
 def moment_matrix(xp, targets, rij, r, w, n0, dim, size):

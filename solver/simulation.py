@@ -32,7 +32,7 @@ from .driver import Series
 from .errors import InstabilityError
 from .geometry import build_particles
 from .scenes import Scene, make_scene
-from .operators import lattice_constants
+from .operators import lattice_constants, relaxed_density_ratio
 
 OPERATORS = ("number_density", "gradient", "laplacian")
 
@@ -87,6 +87,10 @@ class Simulation:
         self.particle_volume = self.scene.liquid_volume() / self.nf   # [m^3]
         self.mass = self.rho * self.particle_volume                  # [kg]
         self.liquid_mass = self.mass * self.nf
+        # the number density a particle with a full neighbourhood has (numerics.density_reference): the density
+        # term's reference and the free-surface thresholds' unit
+        self.n_reference_fluid, n_reference = self._reference_density(ps)
+        self.n_reference = backend.asarray(n_reference)
         self.pos = backend.asarray(pos[:self.nf])
         self.vel = xp.zeros_like(self.pos)
         z = pos[:self.nf + self.nw, d - 1]
@@ -129,6 +133,23 @@ class Simulation:
         self.settling = False    # inside it: gravity alone, no tank motion
 
     # ------------------------------------------------------------------ helpers
+    def _wall_density_parts(self, ps) -> tuple[np.ndarray, np.ndarray]:
+        """Each wall particle's number density in the tank filled to the top, in two parts, (Nw,) each: from
+        the wall and dummy particles, and from the full tank's fluid lattice sites."""
+        from .kernels import KERNELS
+        kern, re = KERNELS[self.cfg.numerics.kernel], self.radii["number_density"]
+        walls = ps.positions[ps.n_fluid:ps.n_fluid + ps.n_wall]
+        boundary = ps.positions[ps.n_fluid:]
+        parts = []
+        for others, self_pairs in ((boundary, True), (ps.full_lattice, False)):
+            total = np.zeros(len(walls))
+            near = cKDTree(others).query_ball_point(walls, re)
+            for k, js in enumerate(near):
+                r = np.linalg.norm(others[js] - walls[k], axis=1)
+                total[k] += kern(r[r > 0] if self_pairs else r, re).sum()
+            parts.append(total)
+        return parts[0], parts[1]
+
     def _wall_density_offset(self, ps) -> np.ndarray:
         """n0 minus each wall particle's number density in the tank filled to the top, (Nw,).
 
@@ -136,17 +157,24 @@ class Simulation:
         neighbourhood of walls, dummies and a full liquid is not n0, and without this offset that
         difference would be a spurious source at every wall particle.
         """
-        from .kernels import KERNELS
-        kern, re = KERNELS[self.cfg.numerics.kernel], self.radii["number_density"]
-        walls = ps.positions[ps.n_fluid:ps.n_fluid + ps.n_wall]
-        boundary = ps.positions[ps.n_fluid:]
-        total = np.zeros(len(walls))
-        for others, self_pairs in ((boundary, True), (ps.full_lattice, False)):
-            near = cKDTree(others).query_ball_point(walls, re)
-            for k, js in enumerate(near):
-                r = np.linalg.norm(others[js] - walls[k], axis=1)
-                total[k] += kern(r[r > 0] if self_pairs else r, re).sum()
-        return self.n0["number_density"] - total
+        boundary_part, fluid_part = self._wall_density_parts(ps)
+        return self.n0["number_density"] - (boundary_part + fluid_part)
+
+    def _reference_density(self, ps) -> tuple[float, np.ndarray]:
+        """(the fluid rows' reference number density, every row's (Nf + Nw,)), numerics.density_reference.
+
+        'lattice' (and 'auto' in 2D): n0 (eq. 6) everywhere.  'relaxed' (and 'auto' in 3D): a fluid particle's
+        full neighbourhood is the relaxed arrangement's, ratio n0 (operators.relaxed_density_ratio); a wall particle's is its own static
+        walls and dummies plus ratio times its share of the full tank's fluid lattice, so that, with the
+        walls' offset, a wall beside a relaxed liquid at its true density sees no density error.
+        """
+        n0 = self.n0["number_density"]
+        n = self.cfg.numerics
+        if n.density_reference == "lattice" or (n.density_reference == "auto" and self.dim == 2):
+            return n0, np.full(self.nf + self.nw, n0)
+        ratio = relaxed_density_ratio(n.kernel, n.re_number_density, self.dim)
+        _, fluid_part = self._wall_density_parts(ps)
+        return ratio * n0, np.concatenate([np.full(self.nf, ratio * n0), n0 - (1.0 - ratio) * fluid_part])
 
     def _probe_setup(self, walls):
         out = self.cfg.output
@@ -255,10 +283,10 @@ class Simulation:
             pos_star += dt * dv
         # 3. number density and free surface
         n_star = be.number_density(nb)
-        n0 = self.n0["number_density"]
+        n0 = self.n_reference_fluid
         f_norm = be.f_vector_norm(nb) if self.need_f else None
         surf_f = self.surface_detector(xp, n_star[:nf], f_norm, n0, self.f0, n.beta, n.alpha, n.f_vector_density_limit)
-        surf_w = (n_star[nf:] < n.beta * n0) | ~be.fluid_wall_contact(nb)
+        surf_w = (n_star[nf:] < n.beta * self.n_reference[nf:]) | ~be.fluid_wall_contact(nb)
         keep = ~xp.concatenate([surf_f, surf_w])
         # 4. PPE
         div = be.divergence(nb, u_star, n.wall_divergence)
@@ -278,7 +306,7 @@ class Simulation:
 
         def assemble(keep, surf_f):
             """(b, the diagonal term of the kept fluid rows: the sound speed's k and the surface blend's penalty)."""
-            b = self.source(div, n_star, n0, self.rho, dt, gamma) * keep
+            b = self.source(div, n_star, self.n_reference, self.rho, dt, gamma) * keep
             if lap_scale is not None:
                 b[:nf] *= lap_scale
             k_rows = k_c
@@ -400,7 +428,7 @@ class Simulation:
             n_surface = 0
         else:
             surf = self.last["surface_fluid"]
-            ratio = xp.where(surf, 1.0, self.n0["number_density"] / xp.maximum(n_star[:nf], 1e-12))
+            ratio = xp.where(surf, 1.0, self.n_reference_fluid / xp.maximum(n_star[:nf], 1e-12))
             volume = self.particle_volume * float(xp.sum(ratio))
             n_surface = int(xp.sum(surf))
         return {"probe_pressure": probe_p, "elevation": elev, "kinetic_energy": ke, "volume": volume,

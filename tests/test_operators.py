@@ -592,3 +592,17 @@ def test_zero_vectors_and_coincident_pairs_stay_finite(dtype):
     dr = ops.shifting_displacement(np, np.zeros((1, 2), dtype), np.zeros((1, 2), dtype), np.zeros(1, dtype),
                                    0.1, 0.01, 0.002)
     assert np.all(np.isfinite(dr))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_relaxed_density_ratio_table_is_what_the_relaxation_computes(dim):
+    """The table of the defaults' relaxed n / n0 holds what relaxed_density_ratio computes (a periodic box,
+    shifting from a jittered lattice); the relaxed 3D arrangement's kernel sum lies below the cubic lattice's,
+    and neither arrangement is the other (the relaxation moves n by more than 0.1 %)."""
+    key = ("tian_wan", 2.1, dim)
+    computed = ops.relaxed_density_ratio(*key, use_table=False)
+    assert ops.RELAXED_DENSITY_RATIO[key] == pytest.approx(computed, abs=5e-5)
+    assert ops.relaxed_density_ratio(*key) == ops.RELAXED_DENSITY_RATIO[key]
+    assert abs(computed - 1.0) > 1e-3
+    if dim == 3:
+        assert 0.98 < computed < 0.99

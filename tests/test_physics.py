@@ -90,6 +90,23 @@ def test_liquid_stays_in_the_tank_and_still(at_rest):
     assert abs(a["volume"][-1] / a["volume"][0] - 1) < 0.01, "volume conserved within 1 %"
 
 
+def test_3d_liquid_at_rest_keeps_its_volume():
+    """A 3D box (0.2 m x 0.2 m, 0.1 m deep, l0 = 0.0125) at rest for 1 s: the liquid's centroid stays at half
+    its depth within 0.3 %, so the liquid keeps its volume.  In 3D the particles leave the cubic lattice, and
+    the rearranged arrangement's kernel sum at the true density is 1.4 % below the lattice's n0: with
+    numerics.density_reference = 'lattice' the density term compresses the liquid until n* = n0, and the
+    centroid sinks 1.2 % (docs/accuracy.md).  The vertical wall force is checked against the weight with the
+    3D bias that remains beside the volume's (-1.0 % at l0 = 0.0125 and 0.01, -2.2 % with 'lattice')."""
+    box = {"shape": "box", "length": 0.2, "width": 0.2, "height": 0.2, "fill": 0.5}
+    sim, a = run_case(box, numerics={"dimension": 3, "spacing": 0.0125, "dt": 6.25e-4, "t_end": 1.0})
+    depth = sim.scene.fill_depth
+    centroid = float(np.asarray(sim.backend.to_host(sim.pos))[:, -1].mean()) - (sim.scene.z_fill - depth)
+    assert centroid == pytest.approx(depth / 2, rel=0.003), f"centroid {centroid * 1e3:.2f} mm of {depth * 500:.2f} mm"
+    weight = RHO * G * sim.scene.liquid_volume()
+    fz = a["force"][a["time"] > 0.5, 2].mean()
+    assert -fz == pytest.approx(weight, rel=0.015), f"wall force {fz:.2f} N, weight {weight:.2f} N"
+
+
 def test_velocity_filter_settles_the_liquid_at_rest():
     """numerics.velocity_filter = 0.1 (a viscosity on the fluid pairs only, 3.1e-4 m^2/s at l0 = 0.01): the box
     left at rest for 4 s is under the accuracy issue's bound of 0.01 sqrt(g h) rms over 3-4 s.  Without the
