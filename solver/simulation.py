@@ -135,7 +135,10 @@ class Simulation:
     # ------------------------------------------------------------------ helpers
     def _wall_density_parts(self, ps) -> tuple[np.ndarray, np.ndarray]:
         """Each wall particle's number density in the tank filled to the top, in two parts, (Nw,) each: from
-        the wall and dummy particles, and from the full tank's fluid lattice sites."""
+        the wall and dummy particles, and from the full tank's fluid lattice sites (computed once: the walls'
+        offset and the reference density both take them)."""
+        if getattr(self, "_wall_parts", None) is not None:
+            return self._wall_parts
         from .kernels import KERNELS
         kern, re = KERNELS[self.cfg.numerics.kernel], self.radii["number_density"]
         walls = ps.positions[ps.n_fluid:ps.n_fluid + ps.n_wall]
@@ -148,7 +151,8 @@ class Simulation:
                 r = np.linalg.norm(others[js] - walls[k], axis=1)
                 total[k] += kern(r[r > 0] if self_pairs else r, re).sum()
             parts.append(total)
-        return parts[0], parts[1]
+        self._wall_parts = (parts[0], parts[1])
+        return self._wall_parts
 
     def _wall_density_offset(self, ps) -> np.ndarray:
         """n0 minus each wall particle's number density in the tank filled to the top, (Nw,).
@@ -164,9 +168,10 @@ class Simulation:
         """(the fluid rows' reference number density, every row's (Nf + Nw,)), numerics.density_reference.
 
         'lattice' (and 'auto' in 2D): n0 (eq. 6) everywhere.  'relaxed' (and 'auto' in 3D): a fluid particle's
-        full neighbourhood is the relaxed arrangement's, ratio n0 (operators.relaxed_density_ratio); a wall particle's is its own static
-        walls and dummies plus ratio times its share of the full tank's fluid lattice, so that, with the
-        walls' offset, a wall beside a relaxed liquid at its true density sees no density error.
+        full neighbourhood is the relaxed arrangement's, ratio n0 (operators.relaxed_density_ratio); a wall
+        particle's is its own static walls and dummies plus ratio times its share of the full tank's fluid
+        lattice, so that, with the walls' offset, a wall beside a relaxed liquid at its true density sees no
+        density error.
         """
         n0 = self.n0["number_density"]
         n = self.cfg.numerics
