@@ -123,7 +123,9 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     axis, the liquid at rest in the tank at t = 0: its time-mean pressure on the bottom follows
     P = rho (omega^2 r^2 / 2 - g z) + C, with C from the liquid's volume (the paraboloid surface).
     The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02, and over
-    1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s."""
+    1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s.  The centre's
+    level within 1 %: seeds 12345 / 1 / 2 read -0.74 / -0.67 / -0.64 % with the 3D density reference, and
+    -1.80 / -2.22 / -1.78 % with the lattice's n0, which compressed the liquid (docs/accuracy.md)."""
     w, t_end, r1, h0, a = 5.0, 3.0, 0.08, 0.1, 0.1
     f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
@@ -138,7 +140,7 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     # the surface z = z_c + w^2 r^2 / (2 g) keeps the volume: z_c = h0 - w^2 <r^2> / (2 g), <r^2> = 2 a^2 / 3
     z_c = h0 - w * w * (2 * a * a / 3) / (2 * G)
     probe_z = sim.particles.positions[np.asarray(sim.probe_index)[0]][:, -1].mean()
-    assert p[0] == pytest.approx(1000.0 * G * (z_c - probe_z), rel=0.02)
+    assert p[0] == pytest.approx(1000.0 * G * (z_c - probe_z), rel=0.01)
 
 
 def test_small_roll_of_a_box_against_linear_theory():
