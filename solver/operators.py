@@ -159,6 +159,7 @@ RELAXED_DENSITY_RATIO = {("tian_wan", 2.1, 2): 1.00509, ("tian_wan", 2.1, 3): 0.
 
 RELAXATION_BOX = {2: 24, 3: 10}      # lattice sites along each side of the periodic box
 RELAXATION_ITERATIONS = 500          # shifting iterations (the ratio still drifts by 0.1 % per further 500)
+RELAXATION_SHIFTING = (0.1, 0.1)     # numerics.shifting_coefficient A and shifting_max [l0]: the defaults'
 
 
 def relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int, *, use_table: bool = True) -> float:
@@ -199,12 +200,11 @@ def _relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int) -> float:
         return (particle_number_density(np, i, j, w, len(x)), gradient_of_one(np, i, j, rij, r, w, n0, dim, len(x)))
 
     x = (lattice + np.random.default_rng(0).uniform(-0.25, 0.25, lattice.shape)) % side
+    coefficient, max_shift = RELAXATION_SHIFTING
+    interior_normal, interior = np.zeros_like(x), np.zeros(len(x))     # no free surface in a periodic box
     for _ in range(RELAXATION_ITERATIONS):
         _, grad_one = density_and_gradient_of_one(x)
-        dr = -0.1 * grad_one
-        size = np.linalg.norm(dr, axis=1)
-        dr *= np.minimum(1.0, 0.1 / np.maximum(size, 1e-300))[:, None]
-        x = (x + dr) % side
+        x = (x + shifting_displacement(np, grad_one, interior_normal, interior, coefficient, 1.0, max_shift)) % side
     return float(density_and_gradient_of_one(x)[0].mean() / n0)
 
 

@@ -599,6 +599,10 @@ def test_relaxed_density_ratio_table_is_what_the_relaxation_computes(dim):
     """The table of the defaults' relaxed n / n0 holds what relaxed_density_ratio computes (a periodic box,
     shifting from a jittered lattice); the relaxed 3D arrangement's kernel sum lies below the cubic lattice's,
     and neither arrangement is the other (the relaxation moves n by more than 0.1 %)."""
+    from solver.config import NumericsConfig
+    defaults = NumericsConfig()
+    assert ops.RELAXATION_SHIFTING == (defaults.shifting_coefficient, defaults.shifting_max), "the defaults' shifting"
+    assert (defaults.kernel, defaults.re_number_density) == ("tian_wan", 2.1)
     key = ("tian_wan", 2.1, dim)
     computed = ops.relaxed_density_ratio(*key, use_table=False)
     assert ops.RELAXED_DENSITY_RATIO[key] == pytest.approx(computed, abs=5e-5)
