@@ -125,7 +125,9 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02, and over
     1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s.  The centre's
     level within 1 %: seeds 12345 / 1 / 2 read -0.74 / -0.67 / -0.64 % with the 3D density reference, and
-    -1.80 / -2.22 / -1.78 % with the lattice's n0, which compressed the liquid (docs/accuracy.md)."""
+    -1.80 / -2.22 / -1.78 % with the lattice's n0, which compressed the liquid (docs/accuracy.md).  A guard of
+    this spacing's result, not of a converged one: at l0 = 0.0125 the level reads -1.1 / -1.2 % and the rise
+    8-13 % low (docs/accuracy.md, "A velocity filter over fluid pairs", the yawing box at two spacings)."""
     w, t_end, r1, h0, a = 5.0, 3.0, 0.08, 0.1, 0.1
     f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
