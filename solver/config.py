@@ -189,6 +189,11 @@ class NumericsConfig:
                              "('symmetric' is eq. 4).")
     gradient_repulsion: float = _f(0.5, "-", "corrected_min_pressure: weight eps of the repulsive term, "
                                    "P_j - P_i + eps (P_i - P^_i) (1: Koshizuka's P_j - P^_i).", check=closed_unit)
+    surface_repulsion: float = _f(1.0, "-", "corrected_min_pressure: the repulsion's weight on the free-surface "
+                                  "(Dirichlet) particles, as a fraction of gradient_repulsion (1: the same everywhere; "
+                                  "0: none on them, whose pressure the surface condition prescribes).  Other than 1 it "
+                                  "costs a second gradient evaluation per step (measured in docs/accuracy.md).",
+                                  check=closed_unit)
     wall_layout: str = _f("conformal", "-", "Wall and dummy particles of a cylinder: 'conformal' (rings half a "
                           "spacing apart behind the curved surface) or 'lattice' (the fluid's lattice sites).",
                           choices=("conformal", "lattice"))
@@ -409,6 +414,9 @@ def _check_cross(cfg: CaseConfig) -> None:
     if cfg.output.wall_force not in wall_force.WALL_FORCES:
         raise ConfigError(f"output.wall_force: unknown model {cfg.output.wall_force!r} "
                           f"(known: {', '.join(sorted(wall_force.WALL_FORCES))})")
+    if n.surface_repulsion != 1.0 and n.gradient_model != "corrected_min_pressure":
+        raise ConfigError(f"numerics.surface_repulsion: applies to gradient_model 'corrected_min_pressure' only, "
+                          f"not {n.gradient_model!r} (leave it at 1)")
     if n.surface_blend > 0 and n.surface_blend <= n.beta:
         raise ConfigError(f"numerics.surface_blend: {n.surface_blend} must lie above numerics.beta = {n.beta} "
                           f"(set it above beta, or to 0 to turn the blend off)")

@@ -355,6 +355,11 @@ class Simulation:
         else:
             pc, pdc = p, p_dummy
         grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model, n.gradient_repulsion)
+        if n.surface_repulsion != 1.0:
+            # the gradient is linear in eps: on the surface rows eps_s = surface_repulsion eps, from the
+            # operator at eps and at 0 (no backend needs a per-particle eps)
+            grad_0, _ = be.pressure_gradient(nb, pc, pdc, n.gradient_model, 0.0)
+            grad = xp.where(surf_f[:, None], grad_0 + n.surface_repulsion * (grad - grad_0), grad)
         u_new = u_star - (dt / self.rho) * grad
         pos_new = pos_star - (dt * dt / self.rho) * grad
         shift = self.shifter(be, nb, vectors, surf_f, n_star[:nf], n0, n, l0)

@@ -610,3 +610,44 @@ def test_relaxed_density_ratio_table_is_what_the_relaxation_computes(dim):
     assert abs(computed - 1.0) > 1e-3
     if dim == 3:
         assert 0.98 < computed < 0.99
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_gradient_is_linear_in_the_repulsion_weight(dim):
+    """numerics.surface_repulsion builds the surface rows' gradient at eps_s = s eps from the operator at eps and
+    at 0, G(eps_s) = G(0) + s (G(eps) - G(0)): that needs the operator to be linear in eps on any particles and
+    pressures (disordered, seeded), which it is by its definition, P_j - P_i + eps (P_i - P^_i)."""
+    rng = np.random.default_rng(SEED + 40 + dim)
+    sim, be, pos, _, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nb = be.pairs(be.neighbour_list(pos), pos)
+    g = {e: be.pressure_gradient(nb, p_fw, p_dummy, "corrected_min_pressure", e)[0] for e in (0.0, 0.5, 0.2)}
+    _close(g[0.0] + 0.4 * (g[0.5] - g[0.0]), g[0.2])
+    assert np.abs(g[0.5] - g[0.0]).max() > 1e-3 * np.abs(g[0.0]).max(), "the repulsion is not zero here"
+
+
+def test_surface_repulsion_acts_on_the_surface_rows_only():
+    """With numerics.surface_repulsion = 0, a step of a disordered 2D case (jittered start) moves the interior
+    particles exactly as the defaults do and the free-surface particles otherwise: the two operator calls are
+    blended by the step's own surface set.  At 1 the option changes nothing."""
+    def fresh(**numerics):
+        cfg = config_from_dict({"tank": {"shape": "box", "length": 0.16, "height": 0.12, "fill": 0.6},
+                                "excitation": {"amplitude": 0.01, "frequency": 2.0},
+                                "numerics": {"dimension": 2, "spacing": 0.01, "dt": 1e-3, "t_end": 0.05,
+                                             "settle_time": 0.0, **numerics}})
+        return Simulation(cfg, make_backend("numpy"))
+    a, b, c = fresh(), fresh(surface_repulsion=0.0), fresh(surface_repulsion=1.0)
+    for sim in (a, b, c):
+        sim.step()
+    surf = np.asarray(b.last["surface_fluid"])
+    assert surf.any() and (~surf).any()
+    np.testing.assert_array_equal(a.vel[~surf], b.vel[~surf])
+    assert np.abs(a.vel[surf] - b.vel[surf]).max() > 1e-6, "the surface rows feel no change"
+    np.testing.assert_array_equal(a.vel, c.vel)
+
+
+def test_surface_repulsion_needs_the_repulsive_gradient():
+    from solver import ConfigError
+    with pytest.raises(ConfigError, match="numerics.surface_repulsion: applies to gradient_model"):
+        config_from_dict({"numerics": {"dimension": 2, "gradient_model": "corrected", "surface_repulsion": 0.0}})
+    with pytest.raises(ConfigError, match="numerics.surface_repulsion: must lie in"):
+        config_from_dict({"numerics": {"dimension": 2, "surface_repulsion": 1.5}})
