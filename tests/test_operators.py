@@ -627,8 +627,8 @@ def test_gradient_is_linear_in_the_repulsion_weight(dim):
 
 def test_surface_repulsion_acts_on_the_surface_rows_only():
     """With numerics.surface_repulsion = 0, a step of a disordered 2D case (jittered start) moves the interior
-    particles exactly as the defaults do and the free-surface particles otherwise: the two operator calls are
-    blended by the step's own surface set.  At 1 the option changes nothing."""
+    particles exactly as the defaults do and the free-surface particles exactly as eps = 0 does (the
+    definition: eps_s = 0 on the step's own surface set).  At 1 the option changes nothing."""
     def fresh(**numerics):
         cfg = config_from_dict({"tank": {"shape": "box", "length": 0.16, "height": 0.12, "fill": 0.6},
                                 "excitation": {"amplitude": 0.01, "frequency": 2.0},
@@ -636,11 +636,13 @@ def test_surface_repulsion_acts_on_the_surface_rows_only():
                                              "settle_time": 0.0, **numerics}})
         return Simulation(cfg, make_backend("numpy"))
     a, b, c = fresh(), fresh(surface_repulsion=0.0), fresh(surface_repulsion=1.0)
-    for sim in (a, b, c):
+    no_repulsion = fresh(gradient_repulsion=0.0)
+    for sim in (a, b, c, no_repulsion):
         sim.step()
     surf = np.asarray(b.last["surface_fluid"])
     assert surf.any() and (~surf).any()
     np.testing.assert_array_equal(a.vel[~surf], b.vel[~surf])
+    np.testing.assert_array_equal(no_repulsion.vel[surf], b.vel[surf])
     assert np.abs(a.vel[surf] - b.vel[surf]).max() > 1e-6, "the surface rows feel no change"
     np.testing.assert_array_equal(a.vel, c.vel)
 
