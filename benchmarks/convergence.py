@@ -32,7 +32,10 @@ the particle mass from the exact volume in both).
   python -m benchmarks.convergence --rest-long       # at rest for 10 s, cylinder and box, two l0, two surface pressures: ~8 min
   python -m benchmarks.convergence --tilt-ensemble   # f1 against the tilt over 4 seeds, l0 = 0.01 / 0.0075: ~12 min
 
-Writes benchmarks/results/convergence-<new|old>[-<mode>].json (-quick, -fine, -tilts, -ensemble, -sway-ensemble[-l0-<l0>]
+``--set KEY=VALUE`` (repeatable) runs any study with numerics options over the defaults (or over ``--old``):
+  python -m benchmarks.convergence --ensemble --set velocity_filter=0.05 --set velocity_filter_scope=near_surface
+
+Writes benchmarks/results/convergence-<new|old>[-<mode>][-set-KEY-VALUE...].json (-quick, -fine, -tilts, -ensemble, -sway-ensemble[-l0-<l0>]
 [-f-<f>...], -fill-ensemble, -tilt-ensemble, -rest-long) and prints a markdown table.
 ``--tilts``: the free decay from 0.025 / 0.05 / 0.1 rad at l0 = 0.01 (seed 12345), from 0.025 rad at
 0.007 and 0.005 and with seeds 1 and 2, and f1 extrapolated to zero tilt in tilt^2 through 0.025 and
@@ -44,6 +47,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import subprocess
 import sys
 import time
@@ -64,6 +68,14 @@ OLD = {"numerics": {"gradient_model": "min_pressure", "shifting": "none", "surfa
        "output": {"wall_force": "pair_reaction"}}
 
 
+SET_ENV = "SWEEPMPS_BENCH_NUMERICS"   # --set's numerics overrides, as JSON (the pool's workers inherit it)
+
+
+def numerics_set() -> dict:
+    """The numerics overrides of ``--set KEY=VALUE`` (empty without): applied to every run, after ``--old``."""
+    return json.loads(os.environ.get(SET_ENV, "{}"))
+
+
 def _cfg(tank, numerics, excitation, old, interval=0.005):
     from solver import config_from_dict
     table = {"tank": tank, "excitation": {"amplitude": 0.0, **excitation},
@@ -71,6 +83,7 @@ def _cfg(tank, numerics, excitation, old, interval=0.005):
     if old:
         table["numerics"].update(OLD["numerics"])
         table["output"].update(OLD["output"])
+    table["numerics"].update(numerics_set())
     return config_from_dict(table)
 
 
@@ -296,9 +309,11 @@ START_COMMIT = None   # set by main() when the run starts: a long run outlives t
 def write_result(label: str, rows: list, table: str) -> int:
     """benchmarks/results/convergence-<label>.json with the commit the run started at, and date; prints the table."""
     commit = START_COMMIT or source_commit()
+    overrides = numerics_set()
+    label += "".join(f"-set-{k}-{v}" for k, v in sorted(overrides.items()))
     path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
     path.parent.mkdir(exist_ok=True)
-    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit,
+    path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit, "numerics_set": overrides,
                                 "date": time.strftime("%Y-%m-%d"), "rows": rows, "table": table}, indent=1, default=float))
     print("\n" + table + f"\n\nwrote {path}")
     return 0
@@ -341,7 +356,26 @@ def main(argv=None) -> int:
                     "--ensemble) over four seeds, l0 = 0.01 and 0.0075")
     ap.add_argument("--fill-ensemble", action="store_true", help="the resonance (free-decay f1) at fills 0.2 and 0.8 "
                     "over four seeds, l0 = 0.01 and 0.0075")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a numerics option for every run of the study (repeatable; e.g. velocity_filter=0.05); "
+                         "the result's label gets -set-KEY-VALUE")
     args = ap.parse_args(argv)
+    overrides = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"--set {item!r}: expected KEY=VALUE")
+        try:
+            overrides[key] = json.loads(value)
+        except json.JSONDecodeError:
+            overrides[key] = value
+    if overrides:
+        from solver import ConfigError, config_from_dict
+        try:
+            config_from_dict({"numerics": {"dimension": 2, **overrides}})
+        except ConfigError as exc:
+            ap.error(str(exc))
+        os.environ[SET_ENV] = json.dumps(overrides)
     global START_COMMIT
     START_COMMIT = source_commit()
     old = args.old

@@ -87,6 +87,8 @@ OPTIONS = {
     "lattice": {"laplacian_normalisation": "lattice"},
     "blend_0.9": {"surface_blend": 0.9, "surface_blend_target": "surface"},   # the blend towards P_s
     "no_blend": {"surface_blend": 0.0},   # the defaults until 2026-12-21 (fifth session)
+    "velocity_filter_0.05": {"velocity_filter": 0.05},
+    "near_surface_filter_0.05": {"velocity_filter": 0.05, "velocity_filter_scope": "near_surface"},
 }
 SEEDS = (12345, 1, 2)
 

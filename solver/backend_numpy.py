@@ -225,12 +225,14 @@ class NumpyBackend:
             out += fk * fk
         return (d / n0) * np.sqrt(out)
 
-    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0):
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0, near=None):
         """nu <lap u> (eq. 5) of fluid particles [m/s^2] (walls at rest), the fluid pairs' part with
         nu + nu_fluid, and minus its wall part summed.
 
         The second value times the particle mass is the viscous force of the liquid on the tank (``nu_fluid``
         takes no part in it).  The sums of :func:`solver.operators.laplacian`, one velocity component at a time.
+        ``near`` ((Nf,) bool, or None: every pair): ``nu_fluid`` acts only on the fluid pairs with a
+        near-surface end (:func:`solver.operators.near_surface_pairs`).
         """
         nf, d = self.nf, self.dim
         # nu_fluid = 0 gives the bits of the code before the filter: c as it was, and c_f's term adds zeros
@@ -238,6 +240,7 @@ class NumpyBackend:
         c_f = nu_fluid * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
         w = self._w(nb.ff, "laplacian")
         wb = self._w(nb.fb, "laplacian")
+        pair_near = None if near is None else ops.near_surface_pairs(np, np.asarray(near, bool), nb.ff.i, nb.ff.j)
         acc = np.empty((nf, d))
         wall = np.empty(d)
         for k in range(d):
@@ -246,8 +249,12 @@ class NumpyBackend:
             diff_b = u.take(nb.fb.i) * wb           # walls at rest: (0 - u_i) W, with the sign below
             fluid_pairs = np.bincount(nb.ff.i, diff, minlength=nf) - np.bincount(nb.ff.j, diff, minlength=nf)
             acc[:, k] = c * (fluid_pairs - np.bincount(nb.fb.i, diff_b, minlength=nf))
-            if nu_fluid:
+            if nu_fluid and near is None:
                 acc[:, k] += c_f * fluid_pairs
+            elif nu_fluid:
+                diff_near = diff * pair_near
+                acc[:, k] += c_f * (np.bincount(nb.ff.i, diff_near, minlength=nf)
+                                    - np.bincount(nb.ff.j, diff_near, minlength=nf))
             wall[k] = c * diff_b.sum()
         return acc, wall
 

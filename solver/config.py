@@ -220,6 +220,13 @@ class NumericsConfig:
                                 "none on the wall pairs, so it exerts no force on the tank, conserves the liquid's "
                                 "momentum, vanishes as l0^1.5 and leaves irrotational flow (lap u = 0) alone; it "
                                 "damps particle-scale velocity noise (0: none).", check=non_negative)
+    velocity_filter_scope: str = _f("all", "-", "The fluid pairs numerics.velocity_filter acts on: 'all', or "
+                                    "'near_surface', the pairs with an end whose number density n* (this step's, "
+                                    "at r*) lies below velocity_filter_density_limit times the reference: it "
+                                    "damps the surface rows' particle-scale motion and leaves the bulk's flow "
+                                    "unfiltered (docs/accuracy.md).", choices=("all", "near_surface"))
+    velocity_filter_density_limit: float = _f(0.97, "-", "velocity_filter_scope 'near_surface': n* / n_ref below "
+                                              "which a particle counts as near the surface.", check=closed_unit)
     shifting: str = _f("fickian", "-", "Particle shifting; see solver.shifting.SHIFTERS ('fickian': Lind et al.).")
     shifting_coefficient: float = _f(0.1, "-", "Shifting: dr = -A l0^2 <grad 1> per step, this is A.",
                                      check=non_negative)
@@ -424,6 +431,9 @@ def _check_cross(cfg: CaseConfig) -> None:
     if n.surface_repulsion != 1.0 and n.gradient_model != "corrected_min_pressure":
         raise ConfigError(f"numerics.surface_repulsion: applies to gradient_model 'corrected_min_pressure' only, "
                           f"not {n.gradient_model!r} (leave it at 1)")
+    if n.velocity_filter_scope != "all" and n.velocity_filter == 0:
+        raise ConfigError(f"numerics.velocity_filter_scope: {n.velocity_filter_scope!r} needs numerics.velocity_filter "
+                          f"> 0 (the filter is off)")
     if n.zero_pressure_fill > 0 and n.re_laplacian != n.re_number_density:
         raise ConfigError(f"numerics.zero_pressure_fill: takes the Laplacian's missing neighbourhood from n*, so it needs "
                           f"re_laplacian = re_number_density (here {n.re_laplacian} and {n.re_number_density})")

@@ -74,6 +74,16 @@ def laplacian(xp, i, j, w, phi_i, phi_j, n0, lambda0, dim, size_i, size_j=None, 
     return out_i, -c * scatter_add(xp, j if j_index is None else j_index, diff, size_j)
 
 
+def near_surface_pairs(xp, near, i, j):
+    """1.0 for a fluid pair (i, j) with a near-surface end (``near[i] or near[j]``), else 0.0  [-].
+
+    The pair weight of numerics.velocity_filter_scope = 'near_surface': eq. 5's Laplacian with W_ij times
+    this weight filters the surface rows' particle-scale motion and leaves pairs deep in the liquid alone.
+    Symmetric in i and j, so the filtered pair terms stay antisymmetric and the liquid's momentum is kept.
+    """
+    return (near[i] | near[j]).astype(float)
+
+
 def second_moment(xp, i, r, w, size):
     """S_i = sum_j W(r_ij) r_ij^2 over the pairs (i, j) listed with i as their first end  [m^2].
 

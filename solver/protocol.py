@@ -113,10 +113,12 @@ class Backend(Protocol):
         (:func:`solver.operators.gradient_of_one`, :func:`solver.operators.f_vector`)."""
 
     # -- explicit part -----------------------------------------------------------------------------
-    def viscous_acceleration(self, nb, vel, nu: float, nu_fluid: float = 0.0):
+    def viscous_acceleration(self, nb, vel, nu: float, nu_fluid: float = 0.0, near=None):
         """((nu + nu_fluid) <lap u>_i over the fluid pairs plus nu <lap u>_i over the wall pairs (walls at rest) of
         eq. 5 for fluid particles, (Nf, D) [m/s^2]; minus the wall part summed, (D,))
-        (:func:`solver.operators.laplacian`; ``nu_fluid``: numerics.velocity_filter's fluid-only term)."""
+        (:func:`solver.operators.laplacian`; ``nu_fluid``: numerics.velocity_filter's fluid-only term; ``near``,
+        (Nf,) bool or None: ``nu_fluid`` only on the pairs with a near-surface end,
+        :func:`solver.operators.near_surface_pairs`)."""
 
     def collision(self, nb, vel, distance: float, restitution: float):
         """(dv (Nf, D) [m/s] of the collision model for pairs closer than ``distance`` [m]; the walls'

@@ -278,7 +278,11 @@ class Simulation:
         nb = be.pairs(self.nbrs, pos_star)
         visc_wall = None
         if self.nu > 0 or self.nu_filter > 0:
-            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu, self.nu_filter)
+            near = None
+            if self.nu_filter > 0 and n.velocity_filter_scope == "near_surface":
+                # this step's n* at r* (step 3 evaluates it again on the same pairs, after the stabiliser)
+                near = be.number_density(nb)[:nf] < n.velocity_filter_density_limit * self.n_reference_fluid
+            visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu, self.nu_filter, near)
             u_star += dt * visc
             pos_star += (dt * dt) * visc
         # 2. stabiliser

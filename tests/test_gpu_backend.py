@@ -91,6 +91,10 @@ def compare_operators(ref, gpu, s, pos, rng, nbrs_g=None):
         a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3, nu_f)
         a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3, nu_f)
         assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL, nu_f
+    near = rng.random(nf) < 0.3    # numerics.velocity_filter_scope = 'near_surface'
+    a_g, w_g = gpu.viscous_acceleration(nb_g, vel_g, 1e-3, 2e-3, cp.asarray(near))
+    a_r, w_r = ref.viscous_acceleration(nb_r, vel, 1e-3, 2e-3, near)
+    assert rel_err(written(a_g), a_r) <= RTOL and rel_err(written(w_g), w_r) <= RTOL, "near-surface filter"
     for walls in ("full", "normal"):
         assert rel_err(written(gpu.divergence(nb_g, vel_g, walls)), ref.divergence(nb_r, vel, walls)) <= RTOL, walls
     p_fw = rng.uniform(0, 1000, nf + nw)
@@ -311,6 +315,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"surface_blend_target": "surface"}, 100),
                                                         (2, 0.02, {"surface_repulsion": 0.0}, 100),
                                                         (2, 0.02, {"velocity_filter": 0.05}, 100),
+                                                        (2, 0.02, {"velocity_filter": 0.05,
+                                                                   "velocity_filter_scope": "near_surface"}, 100),
                                                         (2, 0.02, {"zero_pressure_fill": 3.0}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",
                                                                    "surface_blend": 0.0}, 200)])

@@ -271,6 +271,19 @@ def test_numpy_backend_operators_match_the_pair_functions(dim):
     assert np.all(acc_wall == 0)
     assert np.abs(acc.sum(axis=0)).max() <= 1e-12 * np.abs(acc).sum()
     assert np.abs(acc).max() > 0
+    # numerics.velocity_filter_scope = 'near_surface': the filter on the pairs with a flagged end only
+    near = pos[:nf, -1] > np.quantile(pos[:nf, -1], 0.7)   # the top 30 %, as the surface rows would be
+    m = ops.near_surface_pairs(np, near, i, j)
+    assert 0 < m.mean() < 1, "the mask must take some pairs and leave others"
+    f_i, f_j = ops.laplacian(np, i, j, w * m, vel[i], vel[j], s.n0["laplacian"], s.lambda0["laplacian"], d, nf, nf)
+    acc, acc_wall = be.viscous_acceleration(nb, vel, nu, nu_f, near)
+    _close(acc, nu * (a_i + a_j + a_b) + nu_f * (f_i + f_j))
+    _close(acc_wall, -nu * a_b.sum(axis=0))
+    acc, acc_wall = be.viscous_acceleration(nb, vel, 0.0, nu_f, near)
+    assert np.all(acc_wall == 0) and np.abs(acc.sum(axis=0)).max() <= 1e-12 * np.abs(acc).sum()
+    far = ~near & ~np.isin(np.arange(nf), np.concatenate([i[near[j]], j[near[i]]]))
+    assert far.any() and np.all(acc[far] == 0), "a particle with no flagged neighbour sees no filter"
+    _close(be.viscous_acceleration(nb, vel, nu, nu_f, np.ones(nf, bool))[0], (nu + nu_f) * (a_i + a_j) + nu * a_b)
     # divergence of fluid and wall rows
     re, n0 = s.radii["gradient"], s.n0["gradient"]
     w, wb = kern(r, re), kern(rb, re)
@@ -659,6 +672,16 @@ def test_surface_repulsion_acts_on_the_surface_rows_only():
     np.testing.assert_array_equal(no_repulsion.vel[surf], b.vel[surf])
     assert np.abs(a.vel[surf] - b.vel[surf]).max() > 1e-6, "the surface rows feel no change"
     np.testing.assert_array_equal(a.vel, c.vel)
+
+
+def test_near_surface_filter_needs_the_filter():
+    """numerics.velocity_filter_scope other than 'all' with the filter off is a user mistake, said in one line."""
+    from solver import ConfigError
+    with pytest.raises(ConfigError, match="numerics.velocity_filter_scope: 'near_surface' needs numerics.velocity_filter"):
+        config_from_dict({"numerics": {"dimension": 2, "velocity_filter_scope": "near_surface"}})
+    with pytest.raises(ConfigError, match="numerics.velocity_filter_scope"):
+        config_from_dict({"numerics": {"dimension": 2, "velocity_filter": 0.05, "velocity_filter_scope": "surface"}})
+    config_from_dict({"numerics": {"dimension": 2, "velocity_filter": 0.05, "velocity_filter_scope": "near_surface"}})
 
 
 def test_surface_repulsion_needs_the_repulsive_gradient():

@@ -37,6 +37,7 @@ OPTIONS_AT_REST = {"box, no blend": {"surface_blend": 0.0},
                    "box, blend to P_s": {"surface_blend_target": "surface"},
                    "box, lattice coefficient": {"laplacian_normalisation": "lattice"},
                    "box, velocity filter": {"velocity_filter": 0.1},
+                   "box, near-surface filter": {"velocity_filter": 0.05, "velocity_filter_scope": "near_surface"},
                    "box, zero-pressure fill": {"zero_pressure_fill": 3.0}}
 
 

@@ -227,15 +227,18 @@ class Kernels:
             pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, L.wf_off, L.wf_idx, np.int32(nf), np.int32(nw),
             self.R(rmax2), self.R(re_n), self.R(re_l), self.R(f_coef), wall_static, n_out, fnorm_out, contact_out))
 
-    def viscous(self, pos, vel, bpos, L, nf, nw, rmax2, re_l, coef, coef_wall, acc_out, wall_out):
+    def viscous(self, pos, vel, bpos, L, nf, nw, rmax2, re_l, coef, coef_wall, near, masked, coef_near,
+                acc_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
         _check("vel", vel, self.real, (nf, self.dim))
         self._lists(L, nf, nw)
+        if masked:
+            _check("near", near, np.uint8, (nf,))
         _check("acc_out", acc_out, self.real, (nf, self.dim))
         _check("wall_out", wall_out, np.float64, (self.dim,))
         self.f["viscous"](_grid(nf), (BLOCK,), (
             pos, vel, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(re_l),
-            self.R(coef), self.R(coef_wall), acc_out, wall_out))
+            self.R(coef), self.R(coef_wall), near, np.int32(1 if masked else 0), self.R(coef_near), acc_out, wall_out))
 
     def divergence_rows(self, pos, vel, bpos, L, nf, nw, rmax2, re_g, coef, wall_normal, normal_walls, out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -429,6 +432,7 @@ class CupyBackend:
         self.r_max = max(s.radii.values())
         self.r_cut = self.r_max + s.skin
         self.rmax2 = self.r_max * self.r_max
+        self._no_mask = cp.zeros(1, cp.uint8)   # the viscous kernel's near-surface mask when the filter takes every pair
         self.bpos = cp.ascontiguousarray(cp.asarray(s.positions[self.nf:], dtype=self.dtype))
         # the tank surface's normals at the walls (wall_divergence 'normal'); zeros, never read, when none given
         self.has_wall_normals = s.wall_normals is not None
@@ -534,16 +538,23 @@ class CupyBackend:
             raise ValueError(f"expected shape {tuple(shape)}, got {tuple(v.shape)}")
         return v
 
-    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0):
+    def viscous_acceleration(self, nb: Neighbours, vel, nu: float, nu_fluid: float = 0.0, near=None):
         s, nf, d = self.s, self.nf, self.dim
         vel = self._vec(vel, (nf, d))
         # nu_fluid = 0: both coefficients are the one coefficient of the code before the filter, bit for bit
-        coef_wall = nu * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
-        coef = (nu + nu_fluid) * 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        c = 2.0 * d / (s.n0["laplacian"] * s.lambda0["laplacian"])
+        coef_wall = nu * c
         acc = self._out((nf, d), self.dtype)
         wall = cp.zeros(d, cp.float64)
+        if near is None:
+            coef, coef_near, mask = (nu + nu_fluid) * c, 0.0, self._no_mask
+        else:
+            coef, coef_near = coef_wall, nu_fluid * c
+            mask = cp.ascontiguousarray(cp.asarray(near, dtype=cp.bool_)).view(cp.uint8)
+            if mask.shape != (nf,):
+                raise ValueError(f"near: expected shape ({nf},), got {tuple(mask.shape)}")
         self.k.viscous(nb.positions, vel, self.bpos, nb.lists, nf, self.nw, self.rmax2, s.radii["laplacian"],
-                       coef, coef_wall, acc, wall)
+                       coef, coef_wall, mask, near is not None, coef_near, acc, wall)
         return acc, wall.astype(self.dtype, copy=False)
 
     def divergence(self, nb: Neighbours, vel, walls: str = "full"):

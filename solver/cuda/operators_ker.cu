@@ -69,12 +69,16 @@ extern "C" __global__ void density_rows(const real* __restrict__ pos, const real
     }
 }
 
-// acc_i = coef sum_j (u_j - u_i) W_l + coef_wall sum_b (0 - u_i) W_l  (coef = (nu + nu_fluid) 2D/(n0 lambda0),
+// acc_i = coef sum_j (u_j - u_i) W_l + coef_near sum_j (u_j - u_i) W_l [near_i | near_j]
+//         + coef_wall sum_b (0 - u_i) W_l  (coef = (nu + nu_fluid) 2D/(n0 lambda0) and coef_near = 0 when the
+// filter takes every fluid pair, masked = 0; coef = nu 2D/(n0 lambda0) and coef_near = nu_fluid 2D/(n0 lambda0)
+// when it takes the pairs with a near-surface end, masked = 1 (solver.operators.near_surface_pairs);
 // coef_wall = nu 2D/(n0 lambda0): numerics.velocity_filter acts on the fluid pairs only);
 // wall_out (DIM doubles, zeroed) += -sum_i coef_wall sum_b (0 - u_i) W_l
 extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __restrict__ vel,
                                    const real* __restrict__ bpos, LISTS, const int nf, const real rmax2,
                                    const real re_l, const real coef, const real coef_wall,
+                                   const unsigned char* __restrict__ near, const int masked, const real coef_near,
                                    real* __restrict__ acc_out,
                                    double* __restrict__ wall_out) {
     const int i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -83,9 +87,10 @@ extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __r
     for (int k = 0; k < DIM; ++k) wb[k] = 0.0;
     if (i < nf) {
         const real* pi = pos + (long long)i * DIM;
-        real ui[DIM], a[DIM], ab[DIM];
+        real ui[DIM], a[DIM], an[DIM], ab[DIM];
 #pragma unroll
-        for (int k = 0; k < DIM; ++k) { ui[k] = vel[(long long)i * DIM + k]; a[k] = 0; ab[k] = 0; }
+        for (int k = 0; k < DIM; ++k) { ui[k] = vel[(long long)i * DIM + k]; a[k] = 0; an[k] = 0; ab[k] = 0; }
+        const bool near_i = masked && near[i];
         for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
             const int j = ff_idx[q];
             real d[DIM];
@@ -94,6 +99,10 @@ extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __r
                 const real w = weight(sqrt(r2), re_l);
 #pragma unroll
                 for (int k = 0; k < DIM; ++k) a[k] += (vel[(long long)j * DIM + k] - ui[k]) * w;
+                if (masked && (near_i || near[j])) {
+#pragma unroll
+                    for (int k = 0; k < DIM; ++k) an[k] += (vel[(long long)j * DIM + k] - ui[k]) * w;
+                }
             }
         }
         for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
@@ -107,7 +116,8 @@ extern "C" __global__ void viscous(const real* __restrict__ pos, const real* __r
         }
 #pragma unroll
         for (int k = 0; k < DIM; ++k) {
-            acc_out[(long long)i * DIM + k] = coef * a[k] + coef_wall * ab[k];
+            acc_out[(long long)i * DIM + k] = masked ? coef * a[k] + coef_near * an[k] + coef_wall * ab[k]
+                                                     : coef * a[k] + coef_wall * ab[k];
             wb[k] = -(double)(coef_wall * ab[k]);
         }
     }
