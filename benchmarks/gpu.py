@@ -289,7 +289,8 @@ def profile_cg_precisions(row, gs, args, bw, make_sim, state, reference_forces, 
             row["cg"] = {"error": f"{type(exc).__name__}: {exc}"}
     write(res, args)
     n = min(args.precision_steps, len(reference_forces))
-    row["precisions"] = precision_rows(make_sim, state, n, reference_forces[:n], args.cap / 2)
+    if n > 0:   # --precision-steps 0 skips the part
+        row["precisions"] = precision_rows(make_sim, state, n, reference_forces[:n], args.cap / 2)
     write(res, args)
 
 
