@@ -310,7 +310,7 @@ def write_result(label: str, rows: list, table: str) -> int:
     """benchmarks/results/convergence-<label>.json with the commit the run started at, and date; prints the table."""
     commit = START_COMMIT or source_commit()
     overrides = numerics_set()
-    label += "".join(f"-set-{k}-{v}" for k, v in sorted(overrides.items()))
+    label += set_suffix()
     path = ROOT / "benchmarks" / "results" / f"convergence-{label}.json"
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps({"benchmark": "convergence", "label": label, "commit": commit, "numerics_set": overrides,
@@ -446,10 +446,20 @@ def ensemble_study(jobs: int, old: bool) -> int:
     return write_result(("old" if old else "new") + "-ensemble", rows, summarise_ensemble(rows))
 
 
+def set_suffix() -> str:
+    """The result label's suffix for ``--set``'s numerics options (empty without)."""
+    return "".join(f"-set-{k}-{v}" for k, v in sorted(numerics_set().items()))
+
+
+def ensemble_label(old: bool) -> str:
+    """The label of the ``--ensemble`` result the other studies read their f1 from (the same options)."""
+    return f"{'old' if old else 'new'}-ensemble{set_suffix()}"
+
+
 def ensemble_decays(old: bool, spacing: float) -> list:
     """The half-full free decays of ``--ensemble`` at ``spacing`` that ran (convergence-<new|old>-ensemble.json,
-    unperturbed; empty where that file or spacing is missing)."""
-    path = ROOT / "benchmarks" / "results" / f"convergence-{'old' if old else 'new'}-ensemble.json"
+    with the same ``--set`` options' suffix; unperturbed; empty where that file or spacing is missing)."""
+    path = ROOT / "benchmarks" / "results" / f"convergence-{ensemble_label(old)}.json"
     if not path.exists():
         return []
     return [r for r in json.loads(path.read_text())["rows"]
@@ -556,7 +566,7 @@ def summarise_sway(rows, spacing: float, old: bool = False) -> str:
     decays = ensemble_decays(old, spacing)
     f1_error = float(np.mean([r["f1_error"] for r in decays])) if decays else float("nan")
     lines = [f"l0 = {spacing:g} m; the free decay's mean f1 error at this l0: {100 * f1_error:+.2f} % "
-             f"(`convergence-{'old' if old else 'new'}-ensemble.json`).", "",
+             f"(`convergence-{ensemble_label(old)}.json`).", "",
              "| f [Hz] | theory [N] | force amplitude, each seed [N] | error, each seed | mean error | "
              "standard deviation | kappa = d ln F / d ln f1 | kappa x f1 error | mean error - kappa x f1 error |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]

@@ -1,0 +1,18 @@
+import sys, json, numpy as np
+sys.path.insert(0, "/work/main")
+from solver import Simulation, make_backend, run
+from solver.config import config_from_dict
+G = 9.81
+mode, seed, spacing = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+OPT = {"velocity_filter": 0.05, "velocity_filter_scope": "near_surface"} if mode == "opt" else {}
+box = {"shape": "box", "length": 0.2, "width": 0.2, "height": 0.2, "fill": 0.5}
+cfg = config_from_dict({"tank": box, "excitation": {"amplitude": 0.0},
+                        "numerics": {"dimension": 3, "spacing": spacing, "dt": 0.05 * spacing, "t_end": 1.0, "seed": seed, **OPT},
+                        "output": {"interval": 0.005}})
+sim = Simulation(cfg, make_backend("numpy")); a = run(sim).arrays()
+depth = sim.scene.fill_depth
+centroid = float(np.asarray(sim.pos)[:, -1].mean()) - (sim.scene.z_fill - depth)
+weight = 1000.0 * G * sim.scene.liquid_volume()
+fz = a["force"][a["time"] > 0.5, 2].mean()
+row = {"mode": mode, "seed": seed, "spacing": spacing, "centroid_error": centroid / (depth / 2) - 1, "wall_force_error": -fz / weight - 1}
+print(json.dumps(row)); json.dump(row, open(f"/tmp/exp/rest3d-{mode}-{seed}-{spacing}.json", "w"))
