@@ -1,5 +1,8 @@
+"""The 3D box at rest (0.2 x 0.2 m, half of 0.2 m deep, 1 s): wall force and centroid, the defaults (MODE def) against
+the near-surface filter (MODE opt).  usage: rest3d-2026-12-23.py MODE SEED SPACING; writes /tmp/exp/rest3d-*.json."""
 import sys, json, numpy as np
-sys.path.insert(0, "/work/main")
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[3]))   # the repository root
 from solver import Simulation, make_backend, run
 from solver.config import config_from_dict
 G = 9.81

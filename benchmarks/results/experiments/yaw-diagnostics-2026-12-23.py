@@ -1,41 +1,18 @@
-"""Yawing-box diagnostics: defaults vs the near-surface filter (sK), probe vs fluid pressure, surface fit."""
+"""Yawing-box diagnostics (tests/test_motion.py's case): the defaults against the near-surface filter; the bottom
+centre's probe against the fluid's own pressure there, the mean height, the relative rotation, the repulsion's share.
+
+usage: SPACING=0.02 yaw-diagnostics-2026-12-23.py MODE SEED T_END
+MODE: def (the defaults), opt (velocity_filter = 0.05, velocity_filter_scope = near_surface), late / early (the
+option from / until t = 1.5 s), vf (velocity_filter = 0.05 on every fluid pair).  The rows of MODE s0.05 in
+near-surface-filter-yaw-2026-12-23.json ran this script with velocity-filters-2026-12-22.py's mode-sK patch
+(its surface_filter, the previous step's n*) added to NumpyBackend.viscous_acceleration, before the option was built.
+Writes /tmp/exp/yaw-MODE-SEED-SPACING-T_END.json."""
 import sys, json, math, os, tempfile, numpy as np
-sys.path.insert(0, "/work/main")
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[3]))   # the repository root
 mode, seed, t_end = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 spacing = float(os.environ.get("SPACING", "0.02"))
-K = float(mode[1:]) if mode[0] in "sa" else 0.0
 OPT = {"velocity_filter": 0.05, "velocity_filter_scope": "near_surface"} if mode in ("opt", "late", "early") else ({"velocity_filter": 0.05} if mode == "vf" else {})
-CAP = {}
-from solver import backend_numpy as bn
-B = bn.NumpyBackend
-orig = B.viscous_acceleration
-def surface_filter(self, nb, vel, nu_f):
-    nf, d = self.nf, self.dim
-    sim = CAP.get("sim"); n = None if sim is None else sim.last.get("n_star")
-    if n is None: return np.zeros((nf, d))
-    near = np.asarray(n)[:nf] < 0.97 * sim.n_reference_fluid
-    if mode.startswith("a"): near[:] = True
-    i, j = nb.ff.i, nb.ff.j
-    m = (near[i] | near[j]).astype(float)
-    w = self._w(nb.ff, "laplacian") * m
-    c = nu_f * 2.0 * d / (self.s.n0["laplacian"] * self.s.lambda0["laplacian"])
-    acc = np.zeros((nf, d))
-    for a in range(d):
-        diff = (vel[j, a] - vel[i, a]) * w
-        acc[:, a] = c * (np.bincount(i, diff, minlength=nf) - np.bincount(j, diff, minlength=nf))
-    return acc
-def visc(self, nb, vel, nu, nu_fluid=0.0, near=None):
-    acc, wall = orig(self, nb, vel, nu, nu_fluid, near)
-    if K > 0:
-        l0 = self.s.radii["laplacian"] / 2.1
-        acc = acc + surface_filter(self, nb, vel, K * l0 * math.sqrt(9.81 * l0))
-    return acc, wall
-B.viscous_acceleration = visc
-import solver.simulation as _ssim
-_ots = _ssim.Simulation.time_step
-def _ts(self):
-    CAP["sim"] = self; return _ots(self)
-_ssim.Simulation.time_step = _ts
 from solver import Simulation, make_backend, run
 from solver.config import config_from_dict
 G = 9.81
