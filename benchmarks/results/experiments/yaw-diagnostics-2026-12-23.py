@@ -47,6 +47,13 @@ def sample(s, _):
     # fluid pressure near the centre bottom: particles with r < 0.035 in the lowest layer
     low = (r2 < 0.035 ** 2) & (pos[:, 2] < zb + spacing)
     row["p_fluid_c"] = float(P[low].mean()); row["z_fluid_c"] = float(pos[low, 2].mean() - zb)
+    # the surface height above the centre and near the walls: the highest particle within r < 0.03 m, and within
+    # 0.03 m of the mid-point of each wall (|x| or |y| > aa - 0.03, the other coordinate within 0.03), plus l0/2
+    top_c = (r2 < 0.03 ** 2)
+    row["z_top_c"] = float(pos[top_c, 2].max() - zb + spacing / 2)
+    mid = ((np.abs(pos[:, 0]) > aa - 0.03) & (np.abs(pos[:, 1]) < 0.03)) | ((np.abs(pos[:, 1]) > aa - 0.03) & (np.abs(pos[:, 0]) < 0.03))
+    sides = [m & mid for m in (pos[:, 0] > 0, pos[:, 0] < 0, pos[:, 1] > 0, pos[:, 1] < 0)]
+    row["z_top_wall"] = float(np.mean([pos[m, 2].max() for m in sides if m.any()]) - zb + spacing / 2)
     # relative angular momentum / ideal
     lz = np.mean(pos[:, 0] * vel[:, 1] - pos[:, 1] * vel[:, 0]); row["rel_rot"] = float(lz / np.mean(r2))
     row["zmean"] = float(pos[:, 2].mean() - zb)
@@ -58,19 +65,26 @@ s = run(sim, on_sample=sample).arrays()
 t = s["time"]; pp = s["probe_pressure"]
 probe_z = sim.particles.positions[np.asarray(sim.probe_index)[0]][:, -1].mean() - zb
 z_c = h0 - w * w * (2 * aa * aa / 3) / (2 * G)
-out = {"mode": mode, "seed": seed, "spacing": spacing, "z_c_theory": z_c, "probe_z": probe_z, "windows": {}}
+# the paraboloid that keeps the volume at the wall mid-points (r = aa): z_c + w^2 aa^2 / (2 g)
+out = {"mode": mode, "seed": seed, "spacing": spacing, "z_c_theory": z_c, "z_wall_mid_theory": z_c + w * w * aa * aa / (2 * G),
+       "probe_z": probe_z, "windows": {}}
 R = {k: np.array([r.get(k, np.nan) for r in rec]) for k in set().union(*rec)}
 tr = R["t"]
 for lo, hi in ((1, 3), (3, 6), (6, 9), (1, t_end)):
     if hi > t_end + 1e-9: continue
     m = (t > lo) & (t <= hi); mr = (tr > lo) & (tr <= hi)
     p = pp[m].mean(axis=0)
+    weight = 1000.0 * G * sim.scene.liquid_volume()
+    fz, fzm = s["force"][m, 2].mean(), s["force_momentum"][m, 2].mean()
     out["windows"][f"{lo}-{hi}"] = {
+        "wall_force_z_error": float(-fz / weight - 1), "momentum_force_z_error": float(-fzm / weight - 1),
         "centre_error": p[0] / (1000 * G * (z_c - probe_z)) - 1,
         "rise_y": (p[1] - p[0]) / (1000 * w * w * r1 * r1 / 2) - 1, "rise_x": (p[2] - p[0]) / (1000 * w * w * r1 * r1 / 2) - 1,
         "fluid_centre_error": float(np.mean(R["p_fluid_c"][mr] / (1000 * G * (z_c - R["z_fluid_c"][mr])))) - 1,
         "zc_surf": float(np.nanmean(R["zc_surf"][mr])), "curv_over_theory": float(np.nanmean(R["curv"][mr]) / (w * w / (2 * G))),
         "rel_rot": float(np.mean(R["rel_rot"][mr]) / w), "zmean": float(np.mean(R["zmean"][mr])),
-        "rep_all": float(np.nanmean(R["rep_all"][mr])), "rep_row0": float(np.nanmean(R["rep_row0"][mr]))}
+        "rep_all": float(np.nanmean(R["rep_all"][mr])), "rep_row0": float(np.nanmean(R["rep_row0"][mr])),
+        "z_top_c": float(np.mean(R["z_top_c"][mr])), "z_top_wall": float(np.mean(R["z_top_wall"][mr])),
+        "p_fluid_over_column": float(np.mean(R["p_fluid_c"][mr] / (1000 * G * (R["z_top_c"][mr] - R["z_fluid_c"][mr])))) - 1}
 print(json.dumps(out, indent=1, default=float))
 json.dump(out, open(f"/tmp/exp/yaw-{mode}-{seed}-{spacing}-{t_end}.json", "w"), default=float, indent=1)
