@@ -42,7 +42,6 @@ import os
 import platform
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -144,6 +143,11 @@ def main(argv=None) -> int:
                     help="override a configuration key in every case (a TOML value), e.g. numerics.boundary_model='\"density_only\"'")
     ap.add_argument("--cases", nargs="+", metavar="NAME", help="run only these cases (names as in the table)")
     args = ap.parse_args(argv)
+    from sweepfiles.jobfile import JobError, parse_override
+    try:   # TABLE.KEY=VALUE, VALUE as TOML or a bare string (as `sweepmps run --set`)
+        overrides = [parse_override(item) for item in args.set]
+    except JobError as exc:
+        ap.error(str(exc))
     commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
     q = args.quick
     wc = args.wall_clearance
@@ -157,10 +161,9 @@ def main(argv=None) -> int:
         tab = base_table(sp, dt, n_periods / f, clearance, excitation={"amplitude": amp, "frequency": f},
                          tank={"fill": fill})
         tab["output"]["interval"] = max(0.01, dt)
-        for item in args.set:
-            key, _, value = item.partition("=")
+        for key, value in overrides:
             table, _, leaf = key.partition(".")
-            tab.setdefault(table, {})[leaf] = tomllib.loads(f"v = {value}")["v"]
+            tab.setdefault(table, {})[leaf] = value
         cases.append((name, tab))
 
     add("resonance", n_periods=periods_long)
