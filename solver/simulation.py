@@ -276,12 +276,13 @@ class Simulation:
         pos_star = self.pos + dt * u_star
         self.nbrs = be.neighbour_list(pos_star) if self.nbrs is None else self.nbrs.update(pos_star)
         nb = be.pairs(self.nbrs, pos_star)
-        visc_wall = None
+        visc_wall, n_star = None, None
         if self.nu > 0 or self.nu_filter > 0:
             near = None
             if self.nu_filter > 0 and n.velocity_filter_scope == "near_surface":
-                # this step's n* at r* (step 3 evaluates it again on the same pairs, after the stabiliser)
-                near = be.number_density(nb)[:nf] < n.velocity_filter_density_limit * self.n_reference_fluid
+                # this step's n* at r*, the one step 3 uses (one pair geometry per step)
+                n_star = be.number_density(nb)
+                near = n_star[:nf] < n.velocity_filter_density_limit * self.n_reference_fluid
             visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu, self.nu_filter, near)
             u_star += dt * visc
             pos_star += (dt * dt) * visc
@@ -290,8 +291,9 @@ class Simulation:
         if dv is not None:
             u_star += dv
             pos_star += dt * dv
-        # 3. number density and free surface
-        n_star = be.number_density(nb)
+        # 3. number density and free surface (already evaluated for the near-surface velocity filter)
+        if n_star is None:
+            n_star = be.number_density(nb)
         n0 = self.n_reference_fluid
         f_norm = be.f_vector_norm(nb) if self.need_f else None
         surf_f = self.surface_detector(xp, n_star[:nf], f_norm, n0, self.f0, n.beta, n.alpha, n.f_vector_density_limit)
