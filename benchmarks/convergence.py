@@ -360,20 +360,14 @@ def main(argv=None) -> int:
                     help="a numerics option for every run of the study (repeatable; e.g. velocity_filter=0.05); "
                          "the result's label gets -set-KEY-VALUE")
     args = ap.parse_args(argv)
-    overrides = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            ap.error(f"--set {item!r}: expected KEY=VALUE")
-        try:
-            overrides[key] = json.loads(value)
-        except json.JSONDecodeError:
-            overrides[key] = value
-    if overrides:
+    if args.set:
+        from sweepfiles.jobfile import JobError, parse_override
         from solver import ConfigError, config_from_dict
-        try:
+        try:   # VALUE as TOML or a bare string, as `sweepmps run --set numerics.KEY=VALUE`
+            overrides = dict(parse_override(f"numerics.{item}") for item in args.set)
+            overrides = {k.split(".", 1)[1]: v for k, v in overrides.items()}
             config_from_dict({"numerics": {"dimension": 2, **overrides}})
-        except ConfigError as exc:
+        except (JobError, ConfigError) as exc:
             ap.error(str(exc))
         os.environ[SET_ENV] = json.dumps(overrides)
     global START_COMMIT
