@@ -75,8 +75,6 @@ elif case == "yaw":
 else:
     os.environ["SWEEPMPS_BENCH_NUMERICS"] = json.dumps({"seed": int(arg)} if case in ("forced", "decay") else {})
     from benchmarks import convergence as c
-    from solver import driver
-    orig_sim = c.Simulation if hasattr(c, "Simulation") else None
     import solver
     real = solver.Simulation
 
