@@ -209,6 +209,11 @@ class NumericsConfig:
                               "particles' spacing along it would otherwise make a liquid sliding past compress and "
                               "expand at U / l0) or 'full' (the whole u_w - u_i, the reference).  Wall rows always "
                               "take the whole relative velocity.", choices=("full", "normal"))
+    divergence_wall_velocity: str = _f("rest", "-", "The wall particles' velocity in the PPE source's divergence "
+                                       "(eq. 7): 'rest' (u_w = 0, the reference) or 'body' (u_w = dt b, the body "
+                                       "force's share of u*: a liquid at rest then has no divergence at the walls, "
+                                       "whose hydrostatic rows already hold the body force's normal gradient).",
+                                       choices=("rest", "body"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
                         "the reference).", choices=("hydrostatic", "plain"))

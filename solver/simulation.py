@@ -37,6 +37,32 @@ from .operators import lattice_constants, relaxed_density_ratio
 OPERATORS = ("number_density", "gradient", "laplacian")
 
 
+def source_divergence(backend, nb, u_star, body, body_w, dt: float, walls: str, wall_velocity: str):
+    """<div u*> of the PPE source, fluid and wall rows (Nf + Nw,) [1/s]; ``wall_velocity`` is
+    numerics.divergence_wall_velocity.
+
+    'rest': backend.divergence, the walls at rest (eq. 7).  'body': the wall particles move with dt b, the body
+    force's share of u* (b_w in the wall rows, b_i in the fluid rows' wall pairs), so that a liquid at rest
+    (u* = dt b) has no divergence at the walls, whose hydrostatic rows hold the body force's normal gradient.
+    The divergence is linear in the velocities and a uniform field has no fluid-pair part, so the wall pairs'
+    share of dt b is dt sum_k b_k <div e_k> over the unit fields e_k; one evaluation of u* - dt b when b is
+    uniform (a tank that does not rotate: ``body`` of shape (D,)).
+    """
+    if wall_velocity == "rest":
+        return backend.divergence(nb, u_star, walls)
+    if wall_velocity != "body":
+        raise ValueError(f"unknown divergence wall velocity {wall_velocity!r}")
+    if body.ndim == 1:
+        return backend.divergence(nb, u_star - dt * body, walls)
+    xp = backend.xp
+    div = backend.divergence(nb, u_star, walls)
+    for k in range(u_star.shape[1]):
+        unit = xp.zeros_like(u_star)
+        unit[:, k] = 1.0
+        div = div - dt * xp.concatenate([body[:, k], body_w[:, k]]) * backend.divergence(nb, unit, walls)
+    return div
+
+
 def tank_motion(t: float, amplitude: float, frequency: float, ramp_periods: float, phase: float = 0.0):
     """Sway y(t) = s(t) A sin(2 pi f t + phase) (eq. 9) with a half-cosine ramp s; (y, y', y'') [m, m/s, m/s^2]."""
     return motion.harmonic(t, amplitude, frequency, phase, ramp_periods)
@@ -300,7 +326,7 @@ class Simulation:
         surf_w = (n_star[nf:] < n.beta * self.n_reference[nf:]) | ~be.fluid_wall_contact(nb)
         keep = ~xp.concatenate([surf_f, surf_w])
         # 4. PPE
-        div = be.divergence(nb, u_star, n.wall_divergence)
+        div = source_divergence(be, nb, u_star, body, body_w, dt, n.wall_divergence, n.divergence_wall_velocity)
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface_all = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
 

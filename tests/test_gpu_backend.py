@@ -318,6 +318,7 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"velocity_filter": 0.05,
                                                                    "velocity_filter_scope": "near_surface"}, 100),
                                                         (2, 0.02, {"zero_pressure_fill": 3.0}, 100),
+                                                        (2, 0.02, {"divergence_wall_velocity": "body"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",
                                                                    "surface_blend": 0.0}, 200)])
 def test_whole_case_matches_numpy(dim, spacing, numerics, steps):
@@ -396,7 +397,7 @@ def test_reduced_precision_with_a_lone_droplet(precision):
     assert float(np.max(np.abs(p - ref.pressure))) <= 1e-2 * float(np.max(ref.pressure))
 
 
-def _motion_series(backend, steps=120):
+def _motion_series(backend, steps=120, **numerics):
     """A 3D box that surges, rolls, pitches and yaws at once (every term of the tank-frame body force)."""
     from solver.config import config_from_dict
     from solver.simulation import Simulation
@@ -408,18 +409,20 @@ def _motion_series(backend, steps=120):
         "excitation": {"amplitude": 0.01, "frequency": 1.5, "axis": "surge", "phase": 0.7,
                        "roll_amplitude": 0.05, "roll_frequency": 1.1, "pitch_amplitude": 0.03,
                        "yaw_amplitude": 0.2, "yaw_frequency": 2.0, "rotation_centre": [0.02, -0.01, 0.05]},
-        "numerics": {"dimension": 3, "spacing": 0.015, "dt": dt, "t_end": steps * dt, "settle_time": 0.0},
+        "numerics": {"dimension": 3, "spacing": 0.015, "dt": dt, "t_end": steps * dt, "settle_time": 0.0, **numerics},
         "output": {"interval": 10 * dt}})
     return run(Simulation(cfg, backend)).arrays()
 
 
-def test_rigid_motion_matches_numpy():
+@pytest.mark.parametrize("numerics", [{}, {"divergence_wall_velocity": "body"}])
+def test_rigid_motion_matches_numpy(numerics):
     """Translation plus roll, pitch and yaw about an off-centre point (3D box): the CuPy backend gives
-    NumPy's tank-frame force, inertial-frame force, moment and tank angles."""
+    NumPy's tank-frame force, inertial-frame force, moment and tank angles (also with the walls moving by the
+    body force in the divergence, whose per-particle body field a rotating tank has)."""
     from solver.backend import make_backend
 
-    a = _motion_series(NumpyBackend())
-    b = _motion_series(make_backend("cupy"))
+    a = _motion_series(NumpyBackend(), **numerics)
+    b = _motion_series(make_backend("cupy"), **numerics)
     assert len(a["time"]) == len(b["time"]) > 5
     for key in ("force", "force_inertial", "moment", "tank_angles"):
         assert key in a and key in b, key

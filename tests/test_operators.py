@@ -317,6 +317,43 @@ def test_numpy_backend_operators_match_the_pair_functions(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("walls", ["full", "normal"])
+def test_source_divergence_with_the_walls_moving_by_the_body_force(dim, walls):
+    """numerics.divergence_wall_velocity = 'body' against the pair functions with u_w = dt b: the fluid rows'
+    wall pairs take dt b_i - u_i, the wall rows dt b_w - u_i; a liquid at rest (u* = dt b) has no divergence."""
+    from solver.simulation import source_divergence
+    rng = np.random.default_rng(SEED + 1)
+    sim, be, pos, vel, _, _ = _disordered_scene(dim, rng)
+    nf, nw, d, dt = sim.nf, sim.nw, dim, 1e-3
+    nb = be.neighbours(pos)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    wall = bj < nw
+    fi, fj = bi[wall], bj[wall]
+    re, n0, normals = be.s.radii["gradient"], be.s.n0["gradient"], be.s.wall_normals
+    w, wb = be.kernel(r, re), be.kernel(rb[wall], re)
+    # a rotating tank's body fields: one per fluid and wall particle
+    body_f, body_w = rng.normal(size=(nf, d)) * 10.0, rng.normal(size=(nw, d)) * 10.0
+    t = ops.velocity_divergence(np, i, j, rij, r, w, vel[j] - vel[i], n0, d)
+    du_f = dt * body_f[fi] - vel[fi]
+    if walls == "normal":
+        du_f = ops.wall_normal_velocity(np, du_f, normals[fj])
+    tf = ops.velocity_divergence(np, fi, fj, rib[wall], rb[wall], wb, du_f, n0, d)
+    tw = ops.velocity_divergence(np, fi, fj, rib[wall], rb[wall], wb, dt * body_w[fj] - vel[fi], n0, d)
+    div_ref = np.concatenate([ops.scatter_add(np, i, t, nf) + ops.scatter_add(np, j, t, nf)
+                              + ops.scatter_add(np, fi, tf, nf), ops.scatter_add(np, fj, tw, nw)])
+    _close(source_divergence(be, nb, vel, body_f, body_w, dt, walls, "body"), div_ref)
+    _close(source_divergence(be, nb, vel, body_f, body_w, dt, walls, "rest"), be.divergence(nb, vel, walls))
+    # a tank that does not rotate: one body vector; the liquid at rest, u* = dt b, has no divergence anywhere
+    b = np.array([0.0] * (d - 1) + [-9.81])
+    assert np.abs(be.divergence(nb, np.tile(dt * b, (nf, 1)), walls)).max() > 1e-3, "the walls at rest do see it"
+    np.testing.assert_allclose(source_divergence(be, nb, np.tile(dt * b, (nf, 1)), b, b, dt, walls, "body"), 0.0,
+                               atol=1e-12)
+    # the uniform case is the per-particle one with every b_i = b_w = b
+    _close(source_divergence(be, nb, vel, b, b, dt, walls, "body"),
+           source_divergence(be, nb, vel, np.tile(b, (nf, 1)), np.tile(b, (nw, 1)), dt, walls, "body"))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 def test_numpy_ppe_matrix_matches_its_definition(dim):
     """The CSR matrix of non-zeros against a dense A built entry by entry from eq. 5 (with wall-wall pairs)."""
     rng = np.random.default_rng(SEED)
