@@ -18,8 +18,13 @@ Runs the solver directly on the 2D half-full horizontal cylinder (D = 0.47 m) un
   4 f low-pass) relative to the peak.
 
 ``--old`` runs the defaults before the accuracy work instead (min_pressure gradient, no shifting,
-P = 0 on the surface particles, lattice walls, plain wall rows, eq. 4 pair reading of the wall force;
-the particle mass from the exact volume in both).
+P = 0 on the surface particles, lattice walls, plain wall rows, walls at rest in the divergence, eq. 4 pair
+reading of the wall force; the particle mass from the exact volume in both).
+
+The step: every run of the current defaults takes their ratio dt = 0.1 l0 (1e-3 s at l0 = 0.01; since
+2026-12-24, with the walls moving by the body force in the divergence); ``--old`` runs keep each study's own
+step as written below (5e-4 s, or 0.05 l0), ``--dt-per-spacing K`` gives every run dt = K l0, and
+``--set dt=...`` one step for all.
 
   python -m benchmarks.convergence --quick [--old]   # ~8 min each on 2 cores
   python -m benchmarks.convergence [--old]           # l0 down to 0.005: ~1 h on 2 cores
@@ -66,7 +71,8 @@ CYL = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": 0.94, "fill":
 BOX = {"shape": "box", "length": 0.4, "height": 0.3, "fill": 0.5}
 OLD = {"numerics": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
                     "surface_blend": 0.0, "laplacian_normalisation": "lattice",
-                    "wall_layout": "lattice", "wall_rows": "plain", "density_relaxation_time": 0.0},
+                    "wall_layout": "lattice", "wall_rows": "plain", "density_relaxation_time": 0.0,
+                    "divergence_wall_velocity": "rest"},
        "output": {"wall_force": "pair_reaction"}}
 
 
@@ -95,10 +101,22 @@ def _cfg(tank, numerics, excitation, old, interval=0.005):
         table["numerics"].update(OLD["numerics"])
         table["output"].update(OLD["output"])
     table["numerics"].update(numerics_set())
-    k = dt_per_spacing()
+    k = step_per_spacing(old)
     if k is not None:   # the spacing as the configuration has it (its default where the study gives none)
         table["numerics"]["dt"] = k * config_from_dict(table).numerics.spacing
     return config_from_dict(table)
+
+
+def step_per_spacing(old: bool) -> float | None:
+    """The ratio dt / l0 [s/m] every run of a study takes: ``--dt-per-spacing``'s K where given; else, for the
+    current defaults, the defaults' own ratio (numerics.dt / numerics.spacing, 0.1: the walls moving with the
+    body force are measured at it), unless ``--set dt=`` fixes the step; None (each study's own step, 5e-4 s or
+    0.05 l0, the old defaults' practice) for ``--old``."""
+    k = dt_per_spacing()
+    if k is not None or old or "dt" in numerics_set():
+        return k
+    from solver.config import NumericsConfig
+    return NumericsConfig().dt / NumericsConfig().spacing
 
 
 def _run(cfg, on_sample=None):

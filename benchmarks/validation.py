@@ -38,19 +38,22 @@ BOX = {"shape": "box", "length": 0.4, "height": 0.4, "fill": 0.5}
 F_CYL = math.sqrt(1.3557 * G / 0.235) / (2 * math.pi)
 F_BOX = math.sqrt(G * math.pi / 0.4 * math.tanh(math.pi / 0.4 * 0.2)) / (2 * math.pi)
 
+# the walls at rest in the divergence: every combination before 2026-12-24
+REST_WALLS = {"divergence_wall_velocity": "rest"}
 OLD = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
        "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
-       "wall_rows": "plain", "density_relaxation_time": 0.0}
-COMBOS = [   # (label, numerics overrides, output overrides)
+       "wall_rows": "plain", "density_relaxation_time": 0.0, **REST_WALLS}
+COMBOS = [   # (label, numerics overrides, output overrides, dt / l0 [s/m])
     ("eq. 4 as written", {**OLD, "gradient_model": "symmetric", "initial_jitter": 0.0, "settle_time": 0.0},
-     {"wall_force": "pair_reaction"}),
-    ("old defaults (min_pressure)", OLD, {"wall_force": "pair_reaction"}),
+     {"wall_force": "pair_reaction"}, 0.05),
+    ("old defaults (min_pressure)", OLD, {"wall_force": "pair_reaction"}, 0.05),
     ("new defaults, eps = 0.2 (until 2026-12-18)", {"gradient_repulsion": 0.2, "laplacian_normalisation": "lattice",
-                                                   "surface_blend": 0.0}, {}),
+                                                   "surface_blend": 0.0, **REST_WALLS}, {}, 0.05),
     ("new defaults, eq. 5's lattice coefficient (until 2026-12-21)", {"laplacian_normalisation": "lattice",
-                                                                     "surface_blend": 0.0}, {}),
-    ("new defaults without the surface blend (until 2026-12-21)", {"surface_blend": 0.0}, {}),
-    ("new defaults (the blend towards P^n since 2026-12-21)", {}, {}),
+                                                                     "surface_blend": 0.0, **REST_WALLS}, {}, 0.05),
+    ("new defaults without the surface blend (until 2026-12-21)", {"surface_blend": 0.0, **REST_WALLS}, {}, 0.05),
+    ("the blend towards P^n (2026-12-21 to 2026-12-24)", REST_WALLS, {}, 0.05),
+    ("new defaults (walls moving with the body force, dt = 0.1 l0, since 2026-12-24)", {}, {}, 0.1),
 ]
 
 
@@ -92,8 +95,8 @@ def decay(tank, numerics, output, f_theory, tilt=0.1):
 
 
 def one(task):
-    kind, (label, combo, output), spacing = task
-    numerics = {"spacing": spacing, "dt": 0.05 * spacing, **combo}
+    kind, (label, combo, output, step_per_spacing), spacing = task
+    numerics = {"spacing": spacing, "dt": step_per_spacing * spacing, **combo}
     try:
         if kind == "rest_cylinder":
             out = rest(CYL, numerics, output)

@@ -120,7 +120,9 @@ class NumericsConfig:
 
     dimension: int = _f(2, "-", "2 (the y-z cross-section, plane flow) or 3.", choices=(2, 3))
     spacing: float = _f(0.01, "m", "Initial particle spacing l0.", check=positive)
-    dt: float = _f(5.0e-4, "s", "Time step (fixed), or the largest step when adaptive_dt is on.", check=positive)
+    dt: float = _f(1.0e-3, "s", "Time step (fixed), or the largest step when adaptive_dt is on.  The defaults are "
+                   "measured at dt = 0.1 l0 (1e-3 s at l0 = 0.01; the reference paper's 5e-4 s is 0.05 l0): keep that "
+                   "ratio at other spacings (docs/accuracy.md).", check=positive)
     t_end: float = _f(10.0, "s", "Simulated time.", check=positive)
     adaptive_dt: bool = _f(False, "-", "Adapt dt to the Courant limit (never above dt).")
     courant_max: float = _f(0.5, "-", "Courant limit u_max dt / l0: adaptive dt keeps under it, fixed dt stops above it.",
@@ -209,10 +211,11 @@ class NumericsConfig:
                               "particles' spacing along it would otherwise make a liquid sliding past compress and "
                               "expand at U / l0) or 'full' (the whole u_w - u_i, the reference).  Wall rows always "
                               "take the whole relative velocity.", choices=("full", "normal"))
-    divergence_wall_velocity: str = _f("rest", "-", "The wall particles' velocity in the PPE source's divergence "
-                                       "(eq. 7): 'rest' (u_w = 0, the reference) or 'body' (u_w = dt b, the body "
-                                       "force's share of u*: a liquid at rest then has no divergence at the walls, "
-                                       "whose hydrostatic rows already hold the body force's normal gradient).",
+    divergence_wall_velocity: str = _f("body", "-", "The wall particles' velocity in the PPE source's divergence "
+                                       "(eq. 7): 'body' (u_w = dt b, the body force's share of u*: a liquid at rest "
+                                       "then has no divergence at the walls, whose hydrostatic rows already hold the "
+                                       "body force's normal gradient) or 'rest' (u_w = 0, the reference, which "
+                                       "pushes the liquid off the walls by a distance that grows with dt).",
                                        choices=("rest", "body"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "

@@ -14,8 +14,17 @@ def test_dt_per_spacing_sets_every_runs_step_and_the_label(monkeypatch):
         assert cfg.numerics.dt == pytest.approx(0.1 * spacing)
     assert convergence.set_suffix() == "-dt-0.1-l0"
     monkeypatch.delenv(convergence.DT_ENV)
-    cfg = convergence._cfg(convergence.CYL, {"spacing": 0.01, "dt": 5e-4, "t_end": 1.0}, {}, False)
-    assert cfg.numerics.dt == 5e-4 and convergence.set_suffix() == ""
+    # without it: the current defaults' ratio dt / l0 (0.1) at every spacing, the study's own step with --old
+    for spacing in (0.02, 0.01, 0.005):
+        cfg = convergence._cfg(convergence.CYL, {"spacing": spacing, "dt": 5e-4, "t_end": 1.0}, {}, False)
+        assert cfg.numerics.dt == pytest.approx(0.1 * spacing)
+        cfg = convergence._cfg(convergence.CYL, {"spacing": spacing, "dt": 5e-4, "t_end": 1.0}, {}, True)
+        assert cfg.numerics.dt == 5e-4
+    assert convergence.set_suffix() == ""
+    # --set dt=... fixes the step of every run
+    monkeypatch.setenv(convergence.SET_ENV, '{"dt": 2.5e-4}')
+    cfg = convergence._cfg(convergence.CYL, {"spacing": 0.02, "dt": 5e-4, "t_end": 1.0}, {}, False)
+    assert cfg.numerics.dt == 2.5e-4
 
 
 @pytest.mark.parametrize("argv, message", [(["--ensemble", "--dt-per-spacing", "0"], "must be positive"),
