@@ -165,7 +165,7 @@ def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None, perturbation=0.0)
         f1, zeta = float(p[2]), float(p[1])
     except Exception:   # noqa: BLE001 -- a failed fit is a result (nan)
         f1 = zeta = float("nan")
-    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "dt": dt,
+    return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "dt": cfg.numerics.dt,
             "perturbation_m": perturbation, "n_fluid": sim.nf, "f1_hz": f1,
             "f1_linear_hz": f_lin, "f1_error": f1 / f_lin - 1, "damping_ratio": zeta, "wall_s": wall,
             "steps": sim.steps, "ms_per_step": 1e3 * wall / max(sim.steps, 1), "error": err}
