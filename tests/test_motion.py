@@ -104,7 +104,7 @@ def test_uniformly_accelerated_tank_tilts_its_surface_and_loads_the_tank_with_m_
     f = _write(tmp_path / "accel.csv", [[round(t, 4), 0.0, y(t), 0.0] for t in np.arange(0, t_end + 0.5, 0.01)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": length, "height": 0.3, "fill": 0.5},
                             "excitation": {"motion": "file", "motion_file": f},
-                            "numerics": {"dimension": 2, "spacing": 0.0125, "dt": 6.25e-4, "t_end": t_end},
+                            "numerics": {"dimension": 2, "spacing": 0.0125, "dt": 1.25e-3, "t_end": t_end},
                             "output": {"interval": 0.01}})
     sim = Simulation(cfg, make_backend("numpy"))
     centre = []
@@ -122,17 +122,21 @@ def test_steady_rotation_about_a_vertical_axis_gives_the_paraboloid(tmp_path):
     """A square box (0.2 m x 0.2 m, 0.1 m deep, 3D, l0 = 0.02) yawing at a constant omega about its vertical
     axis, the liquid at rest in the tank at t = 0: its time-mean pressure on the bottom follows
     P = rho (omega^2 r^2 / 2 - g z) + C, with C from the liquid's volume (the paraboloid surface).
-    The mean is taken over 1-3 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02, and over
-    1-2 s alone one seed's mean fell 14 % low with numerics.density_relaxation_time = 0.05 s.  The centre's
-    level within 1 %: seeds 12345 / 1 / 2 read -0.74 / -0.67 / -0.64 % with the 3D density reference, and
-    -1.80 / -2.22 / -1.78 % with the lattice's n0, which compressed the liquid (docs/accuracy.md).  A guard of
-    this spacing's result, not of a converged one: at l0 = 0.0125 the level reads -1.1 / -1.2 % and the rise
-    8-13 % low (docs/accuracy.md, "A velocity filter over fluid pairs", the yawing box at two spacings)."""
-    w, t_end, r1, h0, a = 5.0, 3.0, 0.08, 0.1, 0.1
+    The mean is taken over 1-5 s: the 80-Pa rise carries particle-scale noise at l0 = 0.02 (over 1-3 s seed
+    12345 read +9.4 / +10.7 % at the defaults' dt = 0.1 l0, over 1-5 s +9.1 / +8.5 %; over 1-2 s alone one seed's
+    mean had fallen 14 % low with numerics.density_relaxation_time = 0.05 s).  With the walls moving by the body
+    force in the divergence and dt = 0.1 l0 (the defaults since 2026-12-24), seeds 12345 / 1 / 2 read the centre's
+    level +0.67 / +0.79 / +0.81 % and the rise +9.1 / +9.1 / +9.7 % (y), +8.5 / +8.7 / +8.8 % (x); the defaults
+    before (walls at rest, dt = 0.05 l0) read -0.70 % and +4.7 / +5.0 % (seed 12345), and with the moving walls
+    at dt = 0.05 l0 the level falls to -1.6 / -1.8 % (docs/accuracy.md, "The walls move with the body force").
+    A guard of this spacing's result, not of a converged one: at l0 = 0.0125 the level read -1.1 / -1.2 % and the
+    rise 8-13 % low with the defaults of 2026-12-22 (docs/accuracy.md, "A velocity filter over fluid pairs", the
+    yawing box at two spacings)."""
+    w, t_end, r1, h0, a = 5.0, 5.0, 0.08, 0.1, 0.1
     f = _write(tmp_path / "yaw.csv", [[round(t, 3), 0, 0, 0, 0, 0, w * t] for t in np.arange(0, t_end + 0.5, 0.05)])
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * a, "width": 2 * a, "height": 0.2, "fill": 0.5},
                             "excitation": {"motion": "file", "motion_file": f},
-                            "numerics": {"dimension": 3, "spacing": 0.02, "dt": 1e-3, "t_end": t_end},
+                            "numerics": {"dimension": 3, "spacing": 0.02, "dt": 2e-3, "t_end": t_end},
                             "output": {"interval": 0.01, "probes": [[0.0, 0.0, 0.0], [0.0, r1, 0.0], [r1, 0.0, 0.0]]}})
     sim = Simulation(cfg, make_backend("numpy"))
     s = run(sim).arrays()
