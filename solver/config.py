@@ -215,7 +215,10 @@ class NumericsConfig:
                                        "(eq. 7): 'body' (u_w = dt b, the body force's share of u*: a liquid at rest "
                                        "then has no divergence at the walls, whose hydrostatic rows already hold the "
                                        "body force's normal gradient) or 'rest' (u_w = 0, the reference, which "
-                                       "pushes the liquid off the walls by a distance that grows with dt).",
+                                       "pushes the liquid off the walls by a distance that grows with dt).  'body' "
+                                       "goes with wall_rows = 'hydrostatic': plain wall rows take that gradient from "
+                                       "the walls at rest (box at rest, l0 = 0.01: wall force -1.0 % with 'body', "
+                                       "-0.45 % with 'rest').",
                                        choices=("rest", "body"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
