@@ -2,9 +2,9 @@
 front to the data?
 
 The ``dam_break`` scene (column a = 0.05715 m, height 2a, box 0.4 x 0.2 m), NumPy backend, at l0 = 0.005,
-0.0025 and 0.00125 m (11 x 23 to 46 x 92 particles, dt = 0.05 l0), for the current defaults and for the
-earlier models (min_pressure gradient, no shifting, P = 0 on the surface particles, gamma per step; the
-models of ``tests/test_physics.py::test_dam_break_surge_front``).  Per run:
+0.0025 and 0.00125 m (11 x 23 to 46 x 92 particles), for the current defaults (dt = 0.1 l0) and for the
+earlier models (min_pressure gradient, no shifting, P = 0 on the surface particles, gamma per step, the walls at
+rest in the divergence, dt = 0.05 l0; the models of ``tests/test_physics.py::test_dam_break_surge_front``).  Per run:
 
 * the surge front Z = (farthest fluid particle + l0/2 - back wall) / a against the data's Z(T),
   T = t sqrt(2 g / a), at the data's times up to T = 3: the error of each point and the largest;
@@ -37,7 +37,9 @@ SPACINGS = (0.005, 0.0025, 0.00125)
 MODELS = {"defaults": {},
           "earlier models": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
                              "surface_blend": 0.0, "laplacian_normalisation": "lattice",
-                             "density_relaxation_time": 0.0}}
+                             "density_relaxation_time": 0.0, "divergence_wall_velocity": "rest"}}
+# dt / l0 [s/m] of each: the defaults' own ratio (0.1 since 2026-12-24), the earlier models' 0.05
+STEP_PER_SPACING = {"defaults": 0.1, "earlier models": 0.05}
 
 
 def martin_moyce() -> dict:
@@ -56,7 +58,8 @@ def collapse(model: str, spacing: float) -> dict:
         "tank": {"shape": "dam_break", "length": 0.4, "height": 0.2, "column_width": COLUMN,
                  "column_height": 2 * COLUMN},
         "excitation": {"amplitude": 0.0},
-        "numerics": {"dimension": 2, "spacing": spacing, "dt": 0.05 * spacing, "t_end": 0.42, **MODELS[model]},
+        "numerics": {"dimension": 2, "spacing": spacing, "dt": STEP_PER_SPACING[model] * spacing, "t_end": 0.42,
+                     **MODELS[model]},
         "output": {"interval": 0.005}})
     samples = []
 
@@ -81,7 +84,7 @@ def collapse(model: str, spacing: float) -> dict:
     th, hh = data["height"]
     h_sim = np.interp(th, t * math.sqrt(G / COLUMN), column / (2 * COLUMN))
     ef, eh = z_sim / zf[sel] - 1, h_sim / hh - 1
-    return {"model": model, "numerics": MODELS[model], "spacing": spacing, "dt": 0.05 * spacing,
+    return {"model": model, "numerics": MODELS[model], "spacing": spacing, "dt": cfg.numerics.dt,
             "fluid_particles": int(sim.nf), "wall_s": wall,
             "front_T": tf[sel].tolist(), "front_Z": z_sim.tolist(), "front_error": ef.tolist(),
             "front_max_error": float(np.abs(ef).max()),

@@ -223,7 +223,7 @@ def _martin_moyce():
 # l0 = 0.005 is their coarse-spacing error.  The bound below guards that configuration, unchanged.
 DAM_BREAK_MODELS = {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
                     "surface_blend": 0.0, "laplacian_normalisation": "lattice",
-                    "density_relaxation_time": 0.0}
+                    "density_relaxation_time": 0.0, "divergence_wall_velocity": "rest"}
 
 
 def test_dam_break_surge_front():
