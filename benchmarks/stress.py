@@ -5,11 +5,15 @@ Cases (full mode / --quick):
 * resonance      : f = 1.2 Hz, A = 0.015 m, >= 100 periods (quick: 8)
 * amplitude x2/x3: A = 0.030 / 0.045 m at 1.2 Hz
 * fill 0.2 / 0.8 : at each fill's own linear f1 (analysis.linear)
-* dt ladder      : dt = 1e-3, 2e-3, 4e-3 s at 1.2 Hz (up to and past the stability limit), fixed (the
+* dt ladder      : dt = 2 and 4 times the base step at 1.2 Hz (up to and past the stability limit), fixed (the
                    Courant check stops a fixed step once u_max dt / l0 > courant_max); where that stops a
                    case, it runs again adaptive (``numerics.adaptive_dt``: dt is the largest step, cut to the
                    Courant limit as needed)
-* coarse / fine  : l0 = 0.03 / 0.01 m (quick: 0.03 / 0.0125)
+* coarse / fine  : l0 = 0.03 / 0.0075 m (quick: 0.03 / 0.0125)
+
+Every case's step is dt = K l0 with K the defaults' own ratio (numerics.dt / numerics.spacing, 0.1 s/m since
+2026-12-24: the base step is 1e-3 s at l0 = 0.01, 2e-3 s at the quick mode's 0.02) unless --step-per-spacing
+gives another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's step before 2026-12-24).
 * wall_clearance_0: the hard wall at the tank surface (0 l0, the solver's default)
 
 For each: ran to the end?; deepest wall penetration (max over the samples of the
@@ -142,7 +146,13 @@ def main(argv=None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE",
                     help="override a configuration key in every case (a TOML value), e.g. numerics.boundary_model='\"density_only\"'")
     ap.add_argument("--cases", nargs="+", metavar="NAME", help="run only these cases (names as in the table)")
+    ap.add_argument("--step-per-spacing", type=float, default=None, metavar="K",
+                    help="every case's step dt = K l0 [s/m] (default: the defaults' numerics.dt / numerics.spacing)")
     args = ap.parse_args(argv)
+    from solver.config import NumericsConfig
+    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
+    if not k_step > 0:
+        ap.error(f"--step-per-spacing must be > 0, got {k_step:g}")
     from sweepfiles.jobfile import JobError, parse_override
     try:   # TABLE.KEY=VALUE, VALUE as TOML or a bare string (as `sweepmps run --set`)
         overrides = [parse_override(item) for item in args.set]
@@ -151,7 +161,8 @@ def main(argv=None) -> int:
     commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
     q = args.quick
     wc = args.wall_clearance
-    base_l0, base_dt = (0.02, 1e-3) if q else (0.01, 5e-4)
+    base_l0 = 0.02 if q else 0.01
+    base_dt = round(k_step * base_l0, 12)
     periods_long = 8 if q else 100
     periods = 4 if q else 30
     f_res = 1.2
@@ -172,10 +183,12 @@ def main(argv=None) -> int:
     for fill in (0.2, 0.8):
         f1 = float(natural_frequencies({"tank": {"fill": fill}}, 1)[0])
         add(f"fill_{fill}", fill=fill, f=round(f1, 4))
-    for dt in ((2e-3, 4e-3) if q else (1e-3, 2e-3, 4e-3)):
+    for factor in (2, 4):
+        dt = round(factor * base_dt, 12)
         add(f"dt_{dt:g}", dt=dt)
     add("coarse", sp=0.03)
-    add("fine", sp=0.0125 if q else 0.0075, dt=5e-4 if q else 2.5e-4, n_periods=2 if q else periods)
+    fine = 0.0125 if q else 0.0075
+    add("fine", sp=fine, dt=round(k_step * fine, 12), n_periods=2 if q else periods)
     add("wall_clearance_0", clearance=0.0)
     suffix = ""
     if args.cases:
@@ -201,6 +214,7 @@ def main(argv=None) -> int:
     result = {"benchmark": "stress", "mode": "quick" if q else "full", "commit": commit,
               "date": time.strftime("%Y-%m-%d"), "host": tag, "machine": platform.platform(),
               "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": wc, "overrides": args.set,
+              "step_per_spacing": k_step,
               "cases": rows}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
