@@ -13,8 +13,8 @@ Runs the solver directly (no sweep framework):
    gauges, low-passed at 2.5 f1) is recorded beside it as f1_wall_gauges_hz; the volume
    drift (last over first sample of the 'volume' diagnostic); wall time per
    simulated second;
-2. forced sway at 1.2 Hz, A = 0.015 m (numerics.adaptive_dt on: fixed dt = 1e-3 stops on the
-   Courant limit near resonance at l0 = 0.01): peak force (analysis.peaks.peak_force) against
+2. forced sway at 1.2 Hz, A = 0.015 m (numerics.adaptive_dt on: dt the ladder's step at most, cut to the
+   Courant limit where the flow needs it): peak force (analysis.peaks.peak_force) against
    the finest run of the ladder;
 3. a least-squares convergence order of the f1 error against the spacing, and the
    cheapest settings (wall time per simulated second) reaching 5 % and 2 %.
@@ -26,7 +26,9 @@ Writes benchmarks/results/accuracy-<host>[-full].json and docs/accuracy-<host>[-
   python -m benchmarks.accuracy             # full: spacings down to 0.005 m, ~25 min on one core
 
 All runs use the solver's default hard wall (numerics.wall_clearance = 0; --wall-clearance
-overrides it).
+overrides it).  The spacing ladders run at dt = K l0, K the defaults' own ratio (numerics.dt / numerics.spacing,
+0.1 s/m since 2026-12-24) unless --step-per-spacing gives another; --fixed-dt DT runs every spacing at one step
+instead (5e-4 s in full mode is the study before 2026-12-24).  The dt ladder at one spacing keeps its steps.
 """
 
 from __future__ import annotations
@@ -123,14 +125,27 @@ def main(argv=None) -> int:
     ap.add_argument("--wall-clearance", type=float, default=0.0)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--docs", default=str(ROOT / "docs"))
+    steps = ap.add_mutually_exclusive_group()
+    steps.add_argument("--step-per-spacing", type=float, default=None, metavar="K",
+                       help="the ladders' step dt = K l0 [s/m] (default: the defaults' numerics.dt / numerics.spacing)")
+    steps.add_argument("--fixed-dt", type=float, default=None, metavar="DT",
+                       help="every spacing of the ladders at this one step [s] (the practice before 2026-12-24)")
     args = ap.parse_args(argv)
+    from solver.config import NumericsConfig
+    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
+    for name, value in (("--step-per-spacing", k_step), ("--fixed-dt", args.fixed_dt)):
+        if value is not None and not value > 0:
+            ap.error(f"{name} must be > 0, got {value:g}")
+
+    def ladder_step(sp):
+        return args.fixed_dt if args.fixed_dt is not None else round(k_step * sp, 12)
     from benchmarks.convergence import source_commit
     commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
     if args.quick:
-        spacings, dt, decay_end, dts, dt_spacing = [0.02, 0.015, 0.01], 1e-3, 2.6, [2e-3, 1e-3, 5e-4], 0.015
+        spacings, decay_end, dts, dt_spacing = [0.02, 0.015, 0.01], 2.6, [2e-3, 1e-3, 5e-4], 0.015
         forced_spacings, forced_end = [0.02, 0.015, 0.0125], 4.2
     else:
-        spacings, dt, decay_end, dts, dt_spacing = [0.02, 0.015, 0.01, 0.0075, 0.005], 5e-4, 8.0, \
+        spacings, decay_end, dts, dt_spacing = [0.02, 0.015, 0.01, 0.0075, 0.005], 8.0, \
             [2e-3, 1e-3, 5e-4, 2.5e-4], 0.01
         forced_spacings, forced_end = [0.02, 0.015, 0.01, 0.0075, 0.005], 12.0
     f_lin = float(natural_frequencies({"tank": {"fill": 0.5, "diameter": 0.47}}, 1)[0])
@@ -170,24 +185,25 @@ def main(argv=None) -> int:
               f"{row['wall_per_simulated_s']:.2f} s/s" + ("" if err is None else f"  STOPPED: {err}"), flush=True)
 
     for sp in spacings:
-        decay(sp, dt)
+        decay(sp, ladder_step(sp))
     for step in dts:
-        if step == dt and dt_spacing in spacings:
+        if dt_spacing in spacings and math.isclose(step, ladder_step(dt_spacing)):
             continue
         decay(dt_spacing, step)
     forced = []
     for sp in forced_spacings:
-        tab = base_table(sp, dt, forced_end, args.wall_clearance, excitation={"amplitude": 0.015, "frequency": 1.2},
+        step = ladder_step(sp)
+        tab = base_table(sp, step, forced_end, args.wall_clearance, excitation={"amplitude": 0.015, "frequency": 1.2},
                          numerics={"adaptive_dt": True})
         a, wall, sim, err = run_case(tab, args.backend)
         t = a.get("time", np.zeros(0))
         pk = peak_force(t, a["force"][:, 1], 1.2) if len(t) else float("nan")
         sim_t = float(t[-1]) if len(t) else 0.0
-        forced.append({"kind": "forced_1.2Hz", "spacing": sp, "dt": dt, "n_fluid": int(sim.nf), "t_end": forced_end,
+        forced.append({"kind": "forced_1.2Hz", "spacing": sp, "dt": step, "n_fluid": int(sim.nf), "t_end": forced_end,
                        "simulated": sim_t, "completed": err is None, "error_message": str(err) if err else None,
                        "peak_force_n": pk, "wall_s": wall,
                        "wall_per_simulated_s": wall / sim_t if sim_t > 0 else float("nan")})
-        print(f"forced l0={sp:<7g} dt={dt:<7g} N={sim.nf:<6d} peak={pk:.1f} N  {forced[-1]['wall_per_simulated_s']:.2f} s/s"
+        print(f"forced l0={sp:<7g} dt={step:<7g} N={sim.nf:<6d} peak={pk:.1f} N  {forced[-1]['wall_per_simulated_s']:.2f} s/s"
               + ("" if err is None else f"  STOPPED: {err}"), flush=True)
     finite = [r for r in forced if math.isfinite(r["peak_force_n"])]
     if finite:
@@ -196,7 +212,7 @@ def main(argv=None) -> int:
             r["peak_error_vs_finest"] = abs(r["peak_force_n"] / ref["peak_force_n"] - 1) \
                 if math.isfinite(r["peak_force_n"]) and r is not ref else (0.0 if r is ref else float("nan"))
     rows += forced
-    ladder = [r for r in rows if r["kind"] == "free_decay" and r["dt"] == dt]
+    ladder = [r for r in rows if r["kind"] == "free_decay" and math.isclose(r["dt"], ladder_step(r["spacing"]))]
     order = fit_order([r["spacing"] for r in ladder], [r["f1_error"] for r in ladder])
     fe = [r for r in forced if r.get("peak_error_vs_finest", 0) > 0]
     order_peak = fit_order([r["spacing"] for r in fe], [r["peak_error_vs_finest"] for r in fe])
@@ -217,7 +233,8 @@ def main(argv=None) -> int:
     result = {"benchmark": "accuracy", "mode": "quick" if args.quick else "full", "host": tag,
               "commit": commit, "date": time.strftime("%Y-%m-%d"),
               "machine": platform.platform(), "cpu_count": os.cpu_count(), "backend": args.backend,
-              "wall_clearance": args.wall_clearance, "f1_linear_hz": f_lin, "order_f1": order,
+              "wall_clearance": args.wall_clearance, "step_per_spacing": None if args.fixed_dt else k_step,
+              "fixed_dt": args.fixed_dt, "f1_linear_hz": f_lin, "order_f1": order,
               "order_peak_force": order_peak, "recommend": recommend, "runs": rows}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
