@@ -5,16 +5,16 @@ Cases (full mode / --quick):
 * resonance      : f = 1.2 Hz, A = 0.015 m, >= 100 periods (quick: 8)
 * amplitude x2/x3: A = 0.030 / 0.045 m at 1.2 Hz
 * fill 0.2 / 0.8 : at each fill's own linear f1 (analysis.linear)
-* dt ladder      : dt = 2 and 4 times the base step at 1.2 Hz (up to and past the stability limit), fixed (the
-                   Courant check stops a fixed step once u_max dt / l0 > courant_max); where that stops a
-                   case, it runs again adaptive (``numerics.adaptive_dt``: dt is the largest step, cut to the
-                   Courant limit as needed)
+* dt ladder      : dt = 2 and 4 times the base step at 1.2 Hz (up to and past the stability limit)
 * coarse / fine  : l0 = 0.03 / 0.0075 m (quick: 0.03 / 0.0125)
+* wall_clearance_0: the hard wall at the tank surface (0 l0, the solver's default)
 
 Every case's step is dt = K l0 with K the defaults' own ratio (numerics.dt / numerics.spacing, 0.1 s/m since
 2026-12-24: the base step is 1e-3 s at l0 = 0.01, 2e-3 s at the quick mode's 0.02) unless --step-per-spacing
 gives another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's step before 2026-12-24).
-* wall_clearance_0: the hard wall at the tank surface (0 l0, the solver's default)
+Every case runs at a fixed step first (the Courant check stops a fixed step once u_max dt / l0 > courant_max);
+where that stops a case, it runs again adaptive (``numerics.adaptive_dt``: dt is the largest step, cut to the
+Courant limit as needed), as <case>_adaptive.
 
 For each: ran to the end?; deepest wall penetration (max over the samples of the
 max signed distance phi of the fluid particles, via an on_sample callback on the
@@ -204,9 +204,10 @@ def main(argv=None) -> int:
     for name, tab in cases:
         row, t, a = run_stress(name, tab, args.backend)
         rows.append(row)
-        if name.startswith("dt_") and row["stopped_by"] == "courant_check":
+        if row["stopped_by"] == "courant_check" and not tab["numerics"].get("adaptive_dt", False):
             # the same step as the largest of an adaptive one (where the fixed step never reaches the Courant
-            # limit the adaptive run is the same run, so it is made only where the fixed one stopped)
+            # limit the adaptive run is the same run, so it is made only where the fixed one stopped; since the
+            # defaults' step became 0.1 l0 the violent amplitudes reach the limit too, not only the dt ladder)
             adaptive = {**tab, "numerics": {**tab["numerics"], "adaptive_dt": True}}
             rows.append(run_stress(f"{name}_adaptive", adaptive, args.backend)[0])
         if name in ("resonance", "amplitude_x3", "wall_clearance_0") and "force" in a:
