@@ -9,9 +9,10 @@ Cases (full mode / --quick):
 * coarse / fine  : l0 = 0.03 / 0.0075 m (quick: 0.03 / 0.0125)
 * wall_clearance_0: the hard wall at the tank surface (0 l0, the solver's default)
 
-Every case's step is dt = K l0 with K the defaults' own ratio (numerics.dt / numerics.spacing, 0.1 s/m since
-2026-12-24: the base step is 1e-3 s at l0 = 0.01, 2e-3 s at the quick mode's 0.02) unless --step-per-spacing
-gives another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's step before 2026-12-24).
+The base step is dt = K l0 at the base spacing (l0 = 0.01, quick: 0.02), K the defaults' own ratio
+(numerics.dt / numerics.spacing, 0.1 s/m since 2026-12-24: 1e-3 s, quick 2e-3 s) unless --step-per-spacing gives
+another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's step before 2026-12-24); the fine case
+takes K times its own spacing, the coarse one the base step.
 Every case runs at a fixed step first (the Courant check stops a fixed step once u_max dt / l0 > courant_max);
 where that stops a case, it runs again adaptive (``numerics.adaptive_dt``: dt is the largest step, cut to the
 Courant limit as needed), as <case>_adaptive.
