@@ -11,8 +11,9 @@ Cases (full mode / --quick):
 
 The base step is dt = K l0 at the base spacing (l0 = 0.01, quick: 0.02), K the defaults' own ratio
 (numerics.dt / numerics.spacing, 0.1 s/m since 2026-12-24: 1e-3 s, quick 2e-3 s) unless --step-per-spacing gives
-another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's step before 2026-12-24); the fine case
-takes K times its own spacing, the coarse one the base step.
+another K (0.05 is the reference paper's 5e-4 s at l0 = 0.01, the suite's base step before 2026-12-24, when the
+ladder was 1e-3 / 2e-3 / 4e-3 s and the fine case took 2.5e-4 s); the fine case takes K times its own spacing, the
+coarse one the base step.
 Every case runs at a fixed step first (the Courant check stops a fixed step once u_max dt / l0 > courant_max);
 where that stops a case, it runs again adaptive (``numerics.adaptive_dt``: dt is the largest step, cut to the
 Courant limit as needed), as <case>_adaptive.
@@ -137,31 +138,11 @@ def run_stress(name, table, backend_name):
     return row, t, a
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="short runs (about 2 min on 2 cores)")
-    ap.add_argument("--backend", default="numpy")
-    ap.add_argument("--wall-clearance", type=float, default=0.0)
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
-    ap.add_argument("--docs", default=str(ROOT / "docs"))
-    ap.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE",
-                    help="override a configuration key in every case (a TOML value), e.g. numerics.boundary_model='\"density_only\"'")
-    ap.add_argument("--cases", nargs="+", metavar="NAME", help="run only these cases (names as in the table)")
-    ap.add_argument("--step-per-spacing", type=float, default=None, metavar="K",
-                    help="every case's step dt = K l0 [s/m] (default: the defaults' numerics.dt / numerics.spacing)")
-    args = ap.parse_args(argv)
-    from solver.config import NumericsConfig
-    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
-    if not k_step > 0:
-        ap.error(f"--step-per-spacing must be > 0, got {k_step:g}")
-    from sweepfiles.jobfile import JobError, parse_override
-    try:   # TABLE.KEY=VALUE, VALUE as TOML or a bare string (as `sweepmps run --set`)
-        overrides = [parse_override(item) for item in args.set]
-    except JobError as exc:
-        ap.error(str(exc))
-    commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
-    q = args.quick
-    wc = args.wall_clearance
+def stress_cases(quick: bool, k_step: float, wall_clearance: float = 0.0, overrides=()) -> list:
+    """The suite's cases as (name, configuration table): the base step k_step times the base spacing (0.01 m,
+    quick 0.02 m), the dt ladder at 2 and 4 times it, the fine case at k_step times its own spacing, the coarse
+    one at the base step; ``overrides`` are (TABLE.KEY, value) pairs applied to every case."""
+    q, wc = quick, wall_clearance
     base_l0 = 0.02 if q else 0.01
     base_dt = round(k_step * base_l0, 12)
     periods_long = 8 if q else 100
@@ -191,6 +172,34 @@ def main(argv=None) -> int:
     fine = 0.0125 if q else 0.0075
     add("fine", sp=fine, dt=round(k_step * fine, 12), n_periods=2 if q else periods)
     add("wall_clearance_0", clearance=0.0)
+    return cases
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (about 2 min on 2 cores)")
+    ap.add_argument("--backend", default="numpy")
+    ap.add_argument("--wall-clearance", type=float, default=0.0)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
+    ap.add_argument("--docs", default=str(ROOT / "docs"))
+    ap.add_argument("--set", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                    help="override a configuration key in every case (a TOML value), e.g. numerics.boundary_model='\"density_only\"'")
+    ap.add_argument("--cases", nargs="+", metavar="NAME", help="run only these cases (names as in the table)")
+    ap.add_argument("--step-per-spacing", type=float, default=None, metavar="K",
+                    help="every case's step dt = K l0 [s/m] (default: the defaults' numerics.dt / numerics.spacing)")
+    args = ap.parse_args(argv)
+    from solver.config import NumericsConfig
+    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
+    if not k_step > 0:
+        ap.error(f"--step-per-spacing must be > 0, got {k_step:g}")
+    from sweepfiles.jobfile import JobError, parse_override
+    try:   # TABLE.KEY=VALUE, VALUE as TOML or a bare string (as `sweepmps run --set`)
+        overrides = [parse_override(item) for item in args.set]
+    except JobError as exc:
+        ap.error(str(exc))
+    commit = source_commit()   # at the start: a long run outlives the commits made meanwhile
+    q = args.quick
+    cases = stress_cases(q, k_step, args.wall_clearance, overrides)
     suffix = ""
     if args.cases:
         known = [name for name, _ in cases]

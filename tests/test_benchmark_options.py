@@ -34,3 +34,39 @@ def test_dt_per_spacing_rejects_bad_input_in_one_line(argv, message, capsys, mon
     with pytest.raises(SystemExit) as exc:
         convergence.main(argv)
     assert exc.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_stress_cases_take_the_step_per_spacing():
+    """benchmarks.stress runs at the defaults' dt / l0 (0.1 s/m): the base step 1e-3 s at l0 = 0.01 (quick:
+    2e-3 s at 0.02), the dt ladder at 2 and 4 times it, the fine case at K times its own spacing; K = 0.05 gives
+    the base step of the suite before 2026-12-24 (5e-4 s at l0 = 0.01)."""
+    from benchmarks.stress import stress_cases
+    from solver.config import NumericsConfig
+    k = NumericsConfig().dt / NumericsConfig().spacing
+    for quick, base_l0, fine_l0 in ((False, 0.01, 0.0075), (True, 0.02, 0.0125)):
+        steps = {name: (tab["numerics"]["spacing"], tab["numerics"]["dt"]) for name, tab in stress_cases(quick, k)}
+        base = k * base_l0
+        assert steps["resonance"] == (base_l0, pytest.approx(base))
+        ladder = sorted(dt for name, (_, dt) in steps.items() if name.startswith("dt_"))
+        assert ladder == [pytest.approx(2 * base), pytest.approx(4 * base)]
+        assert steps["fine"] == (fine_l0, pytest.approx(k * fine_l0))
+        assert steps["coarse"] == (0.03, pytest.approx(base))
+    before = dict(stress_cases(False, 0.05))
+    assert before["resonance"]["numerics"]["dt"] == pytest.approx(5e-4)
+    assert before["fine"]["numerics"]["dt"] == pytest.approx(3.75e-4)
+
+
+@pytest.mark.parametrize("module, argv, message", [
+    ("stress", ["--step-per-spacing", "0"], "--step-per-spacing must be > 0"),
+    ("accuracy", ["--step-per-spacing", "-1"], "--step-per-spacing must be > 0"),
+    ("accuracy", ["--fixed-dt", "0"], "--fixed-dt must be > 0"),
+    ("accuracy", ["--fixed-dt", "5e-4", "--step-per-spacing", "0.1"], "not allowed with argument"),
+])
+def test_stress_and_accuracy_step_options_reject_bad_input(module, argv, message, capsys):
+    import importlib
+    main = importlib.import_module(f"benchmarks.{module}").main
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
