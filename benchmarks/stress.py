@@ -224,7 +224,7 @@ def main(argv=None) -> int:
             traces[name] = (t, a["force"][:, 1])
     result = {"benchmark": "stress", "mode": "quick" if q else "full", "commit": commit,
               "date": time.strftime("%Y-%m-%d"), "host": tag, "machine": platform.platform(),
-              "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": wc, "overrides": args.set,
+              "cpu_count": os.cpu_count(), "backend": args.backend, "wall_clearance": args.wall_clearance, "overrides": args.set,
               "step_per_spacing": k_step,
               "cases": rows}
     out = Path(args.out)
