@@ -131,8 +131,8 @@ def main(argv=None) -> int:
     steps.add_argument("--fixed-dt", type=float, default=None, metavar="DT",
                        help="every spacing of the ladders at this one step [s] (the practice before 2026-12-24)")
     args = ap.parse_args(argv)
-    from solver.config import NumericsConfig
-    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
+    from benchmarks.convergence import defaults_step_per_spacing
+    k_step = args.step_per_spacing if args.step_per_spacing is not None else defaults_step_per_spacing()
     for name, value in (("--step-per-spacing", k_step), ("--fixed-dt", args.fixed_dt)):
         if value is not None and not value > 0:
             ap.error(f"{name} must be > 0, got {value:g}")

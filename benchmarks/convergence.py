@@ -115,6 +115,12 @@ def step_per_spacing(old: bool) -> float | None:
     k = dt_per_spacing()
     if k is not None or old or "dt" in numerics_set():
         return k
+    return defaults_step_per_spacing()
+
+
+def defaults_step_per_spacing() -> float:
+    """The defaults' own dt / l0 [s/m] (numerics.dt / numerics.spacing: 0.1 since 2026-12-24), the step rule of
+    every benchmark that runs the current defaults at several spacings."""
     from solver.config import NumericsConfig
     return NumericsConfig().dt / NumericsConfig().spacing
 

@@ -188,8 +188,8 @@ def main(argv=None) -> int:
     ap.add_argument("--step-per-spacing", type=float, default=None, metavar="K",
                     help="every case's step dt = K l0 [s/m] (default: the defaults' numerics.dt / numerics.spacing)")
     args = ap.parse_args(argv)
-    from solver.config import NumericsConfig
-    k_step = args.step_per_spacing if args.step_per_spacing is not None else NumericsConfig().dt / NumericsConfig().spacing
+    from benchmarks.convergence import defaults_step_per_spacing
+    k_step = args.step_per_spacing if args.step_per_spacing is not None else defaults_step_per_spacing()
     if not k_step > 0:
         ap.error(f"--step-per-spacing must be > 0, got {k_step:g}")
     from sweepfiles.jobfile import JobError, parse_override

@@ -40,9 +40,10 @@ def test_stress_cases_take_the_step_per_spacing():
     """benchmarks.stress runs at the defaults' dt / l0 (0.1 s/m): the base step 1e-3 s at l0 = 0.01 (quick:
     2e-3 s at 0.02), the dt ladder at 2 and 4 times it, the fine case at K times its own spacing; K = 0.05 gives
     the base step of the suite before 2026-12-24 (5e-4 s at l0 = 0.01)."""
+    from benchmarks.convergence import defaults_step_per_spacing
     from benchmarks.stress import stress_cases
-    from solver.config import NumericsConfig
-    k = NumericsConfig().dt / NumericsConfig().spacing
+    k = defaults_step_per_spacing()
+    assert k == pytest.approx(0.1)
     for quick, base_l0, fine_l0 in ((False, 0.01, 0.0075), (True, 0.02, 0.0125)):
         steps = {name: (tab["numerics"]["spacing"], tab["numerics"]["dt"]) for name, tab in stress_cases(quick, k)}
         base = k * base_l0
