@@ -29,17 +29,20 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.convergence import defaults_step_per_spacing
+
 ROOT = Path(__file__).resolve().parent.parent
 G = 9.81
 COLUMN = 0.05715          # a [m]
 FRONT_T_MAX = 3.0         # the data's front is compared up to T = 3, as in the test
+
 SPACINGS = (0.005, 0.0025, 0.00125)
 MODELS = {"defaults": {},
           "earlier models": {"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
                              "surface_blend": 0.0, "laplacian_normalisation": "lattice",
                              "density_relaxation_time": 0.0, "divergence_wall_velocity": "rest"}}
 # dt / l0 [s/m] of each: the defaults' own ratio (0.1 since 2026-12-24), the earlier models' 0.05
-STEP_PER_SPACING = {"defaults": 0.1, "earlier models": 0.05}
+STEP_PER_SPACING = {"defaults": defaults_step_per_spacing(), "earlier models": 0.05}
 
 
 def martin_moyce() -> dict:
