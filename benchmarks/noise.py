@@ -383,15 +383,19 @@ def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
     return row
 
 
-def plot_sweeps(rows, path, frequency=1.2, window=(6.0, 7.5)) -> None:
-    """Three panels: the 4 f low-passed force of each run over ``window``; its residual (5-ms means less the
-    low-pass) there; noise / peak against l0, one point a run."""
+def plot_sweeps(rows, path, frequency=1.2, window=None) -> None:
+    """Three panels: the 4 f low-passed force of each run over ``window`` (default: the last 1.5 s of the common
+    window, ending at its t_to); its residual (5-ms means less the low-pass) there; noise / peak against l0, one
+    point a run.  A run is labelled by l0, seed and dt (runs of other defaults differ in dt)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import xarray as xr
 
     from analysis.peaks import coarser_means, lowpass
+    if window is None:
+        t_to = rows[0]["t_to"]
+        window = (max(rows[0]["t_from"], t_to - 1.5), t_to)
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2), gridspec_kw={"width_ratios": [2, 2, 1.2]})
     for k, r in enumerate(rows):
         case = xr.open_dataset(ROOT / r["folder"] / "sweep.nc").sel(frequency=frequency, method="nearest")
@@ -400,7 +404,7 @@ def plot_sweeps(rows, path, frequency=1.2, window=(6.0, 7.5)) -> None:
         t, fy = coarser_means(case.time.values[ok], raw[ok], SWEEP_SAMPLING)
         low = lowpass(t, fy, 4 * frequency)
         w = (t >= window[0]) & (t <= window[1])
-        label = f"l0 = {r['spacing_m']:g}, seed {r['seed']}"
+        label = f"l0 = {r['spacing_m']:g}, seed {r['seed']}, dt {r['dt_s']:g} s"
         ax[0].plot(t[w], low[w], lw=1.2, label=label, color=f"C{k}")
         ax[1].plot(t[w], (fy - low)[w] - 60.0 * k, lw=0.7, color=f"C{k}")
         ax[2].plot(r["spacing_m"], 100 * r["noise_wall_to_n"] / r["peak_wall_to_n"], "o", color=f"C{k}")
