@@ -154,6 +154,7 @@ def stress_cases(quick: bool, k_step: float, wall_clearance: float = 0.0, overri
         tab = base_table(sp, dt, n_periods / f, clearance, excitation={"amplitude": amp, "frequency": f},
                          tank={"fill": fill})
         tab["output"]["interval"] = max(0.01, dt)
+        tab["numerics"]["adaptive_dt"] = False   # the fixed step first (the solver's default is adaptive)
         for key, value in overrides:
             table, _, leaf = key.partition(".")
             tab.setdefault(table, {})[leaf] = value

@@ -120,11 +120,12 @@ class NumericsConfig:
 
     dimension: int = _f(2, "-", "2 (the y-z cross-section, plane flow) or 3.", choices=(2, 3))
     spacing: float = _f(0.01, "m", "Initial particle spacing l0.", check=positive)
-    dt: float = _f(1.0e-3, "s", "Time step (fixed), or the largest step when adaptive_dt is on.  The defaults are "
+    dt: float = _f(1.0e-3, "s", "The largest time step (adaptive_dt, the default), or the fixed one.  The defaults are "
                    "measured at dt = 0.1 l0 (1e-3 s at l0 = 0.01; the reference paper's 5e-4 s is 0.05 l0): keep that "
                    "ratio at other spacings (docs/accuracy.md).", check=positive)
     t_end: float = _f(10.0, "s", "Simulated time.", check=positive)
-    adaptive_dt: bool = _f(False, "-", "Adapt dt to the Courant limit (never above dt).")
+    adaptive_dt: bool = _f(True, "-", "Adapt dt to the Courant limit (never above dt; the step stays dt until a "
+                           "particle reaches it).  false: a fixed step that stops with a message above the limit.")
     courant_max: float = _f(0.5, "-", "Courant limit u_max dt / l0: adaptive dt keeps under it, fixed dt stops above it.",
                             check=positive)
     speed_limit: float = _f(0.0, "m/s", "Stop when a particle is faster than this (0: 10 sqrt(g * tank size)).",

@@ -381,7 +381,34 @@ def test_adaptive_step_keeps_under_the_blend_limit_and_stays_stable():
     weight = -a["force_momentum"][a["time"] > 0.5, 2].mean() / (sim.liquid_mass * G)
     assert weight == pytest.approx(1.0, abs=0.05)
     with pytest.warns(RuntimeWarning, match="step limit"):
-        Simulation(config_from_dict({"numerics": {"dimension": 2, "spacing": 0.02, "dt": 4e-3}}), make_backend("numpy"))
+        Simulation(config_from_dict({"numerics": {"dimension": 2, "spacing": 0.02, "dt": 4e-3, "adaptive_dt": False}}),
+                   make_backend("numpy"))
+
+
+def test_default_step_is_adaptive_and_a_fixed_one_stops_on_the_courant_limit():
+    """The step is adaptive by default (since 2026-12-24): numerics.dt while every particle is slower than
+    courant_max l0 / dt, else the step that puts the fastest at the limit, so a run passes single fast particles
+    (the splashes at l0 = 0.0025, docs/accuracy.md).  With adaptive_dt = false the same state keeps dt and stops
+    on the check with a hint."""
+    from solver.errors import InstabilityError
+    sims = {}
+    for adaptive in (None, False):
+        numerics = {"dimension": 2, "spacing": 0.01, "t_end": 1.0}
+        if adaptive is not None:
+            numerics["adaptive_dt"] = adaptive
+        cfg = config_from_dict({"tank": BOX, "numerics": numerics})
+        sims[adaptive] = sim = Simulation(cfg, make_backend("numpy"))
+        assert sim.time_step() == cfg.numerics.dt == pytest.approx(1e-3)   # at rest: the step is dt
+        limit_speed = cfg.numerics.courant_max * sim.l0 / cfg.numerics.dt   # 5 m/s
+        sim.vel[0] = 0.0
+        sim.vel[0, -1] = 1.6 * limit_speed
+    adaptive, fixed = sims[None], sims[False]
+    assert adaptive.cfg.numerics.adaptive_dt
+    assert adaptive.time_step() == pytest.approx(1e-3 / 1.6)
+    adaptive.check(adaptive.time_step())   # at the limit: no stop
+    assert fixed.time_step() == pytest.approx(1e-3)
+    with pytest.raises(InstabilityError, match="Courant number 0.8 over numerics.courant_max = 0.5"):
+        fixed.check(fixed.time_step())
 
 
 def test_sound_speed_keeps_the_hydrostatic_pressure():
