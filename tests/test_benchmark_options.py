@@ -52,6 +52,8 @@ def test_stress_cases_take_the_step_per_spacing():
         assert ladder == [pytest.approx(2 * base), pytest.approx(4 * base)]
         assert steps["fine"] == (fine_l0, pytest.approx(k * fine_l0))
         assert steps["coarse"] == (0.03, pytest.approx(base))
+    # every case runs the fixed step first (the solver's default step is adaptive since 2026-12-24)
+    assert all(tab["numerics"]["adaptive_dt"] is False for _, tab in stress_cases(True, k))
     before = dict(stress_cases(False, 0.05))
     assert before["resonance"]["numerics"]["dt"] == pytest.approx(5e-4)
     assert before["fine"]["numerics"]["dt"] == pytest.approx(3.75e-4)
