@@ -6,6 +6,9 @@
 # call on the still-warm machine goes on where the first stopped):
 #   step   dt = 1.25e-4 s (0.05 l0), walls moving with the body force (the default), seeds SEEDS
 #   rest   dt = 2.5e-4 s (0.1 l0, the default), walls at rest in the divergence, seeds SEEDS
+#   courant  (TAGS=courant, a later call) dt = 2.5e-4 s, the defaults, but the adaptive step's Courant limit 0.25
+#          instead of 0.5: the step is min(2.5e-4 s, 0.25 l0 / u_max), below 2.5e-4 s only where a particle is
+#          faster than 2.5 m/s (the step 1.25e-4 s keeps a 5-m/s splash at that Courant number)
 # Run from the repository root with .whl carried:  CAP=560 bash benchmarks/results/experiments/gpu-fine2d-crossed-2026-12-24.sh
 # Brings back OUT/env.log, OUT/crossed.log, OUT/crossed.tgz (the finished runs' force series, no checkpoints)
 # and OUT/crossed-ckpt.tgz (the unfinished runs' checkpoints).
@@ -15,7 +18,11 @@ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee -a "$OUT/
 echo "commit $SWEEPMPS_COMMIT $(date -u +%F)" | tee -a "$OUT/env.log"
 T=$SECONDS
 for tag in ${TAGS:-step rest}; do
-  if [ "$tag" = step ]; then sets=(--set numerics.dt=1.25e-4); else sets=(--set numerics.dt=2.5e-4 --set numerics.divergence_wall_velocity=rest); fi
+  case $tag in
+    step) sets=(--set numerics.dt=1.25e-4) ;;
+    rest) sets=(--set numerics.dt=2.5e-4 --set numerics.divergence_wall_velocity=rest) ;;
+    courant) sets=(--set numerics.dt=2.5e-4 --set numerics.courant_max=0.25) ;;
+  esac
   for s in ${SEEDS:-12345 2}; do
     timeout "${CAP:-560}" python -m sweepmps.cli run jobs/kobayashi_2d.toml --backend cupy \
         --set "excitation.frequency=[1.2]" --set numerics.spacing=0.0025 "${sets[@]}" \
