@@ -344,6 +344,10 @@ def write_noise_result(name: str, benchmark: str, commit: str, rows: list, table
 
 SWEEP_BAND_EDGES = (4.8, 10.0, 20.0, 35.0, 50.0, 75.0, 100.0)   # [Hz]; 5-ms means hold up to 100 Hz
 SWEEP_SAMPLING = 0.005                                          # [s] the noise's definition: 5-ms means
+# numerics keys whose value a sweep row records, with the value a run's config meant where it lacks the key (the
+# key did not exist yet), and their labels in the figure and the table where the runs differ in them
+SWEEP_SETTINGS = {"divergence_wall_velocity": "rest", "courant_max": 0.5, "adaptive_dt": False}
+SWEEP_SETTING_LABELS = {"divergence_wall_velocity": "walls", "courant_max": "Courant max", "adaptive_dt": "adaptive"}
 
 
 def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
@@ -365,6 +369,9 @@ def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
            "wall_s": float(case.wall_time), "created": str(ds.attrs.get("created", "")),
            "sampling_s": float(case.time[1] - case.time[0]), "t_from": t_from, "t_to": t_to,
            "cg_iterations": float(np.nanmean(case.cg_iterations.values))}
+    # the settings the defaults have changed since the earliest runs (absent from a run's config: the value then)
+    for key, before in SWEEP_SETTINGS.items():
+        row[key] = cfg["numerics"].get(key, before)
     for key, name in (("force", "wall"), ("force_momentum", "momentum")):
         raw = case[key].isel(component=1).values
         ok = np.isfinite(raw)
@@ -383,10 +390,16 @@ def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
     return row
 
 
+def sweep_settings(rows) -> list[str]:
+    """Those of ``SWEEP_SETTINGS`` in which the rows differ (for labels and the table)."""
+    return [k for k in SWEEP_SETTINGS if len({str(r.get(k, SWEEP_SETTINGS[k])) for r in rows}) > 1]
+
+
 def plot_sweeps(rows, path, frequency=1.2, window=None) -> None:
     """Three panels: the 4 f low-passed force of each run over ``window`` (default: the last 1.5 s of the common
     window, ending at its t_to); its residual (5-ms means less the low-pass) there; noise / peak against l0, one
-    point a run.  A run is labelled by l0, seed and dt (runs of other defaults differ in dt)."""
+    point a run.  A run is labelled by l0, seed and dt, and by those of ``SWEEP_SETTINGS`` that differ between
+    the runs."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -396,6 +409,7 @@ def plot_sweeps(rows, path, frequency=1.2, window=None) -> None:
     if window is None:
         t_to = rows[0]["t_to"]
         window = (max(rows[0]["t_from"], t_to - 1.5), t_to)
+    differing = sweep_settings(rows)
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2), gridspec_kw={"width_ratios": [2, 2, 1.2]})
     for k, r in enumerate(rows):
         case = xr.open_dataset(ROOT / r["folder"] / "sweep.nc").sel(frequency=frequency, method="nearest")
@@ -405,6 +419,7 @@ def plot_sweeps(rows, path, frequency=1.2, window=None) -> None:
         low = lowpass(t, fy, 4 * frequency)
         w = (t >= window[0]) & (t <= window[1])
         label = f"l0 = {r['spacing_m']:g}, seed {r['seed']}, dt {r['dt_s']:g} s"
+        label += "".join(f", {SWEEP_SETTING_LABELS[k]} {r.get(k, SWEEP_SETTINGS[k])}" for k in differing)
         ax[0].plot(t[w], low[w], lw=1.2, label=label, color=f"C{k}")
         ax[1].plot(t[w], (fy - low)[w] - 60.0 * k, lw=0.7, color=f"C{k}")
         ax[2].plot(r["spacing_m"], 100 * r["noise_wall_to_n"] / r["peak_wall_to_n"], "o", color=f"C{k}")
@@ -423,12 +438,15 @@ def plot_sweeps(rows, path, frequency=1.2, window=None) -> None:
 
 
 def summarise_sweeps(rows) -> str:
-    head = ("| l0 [m] | dt [s] | seed | fluid | device | t_end [s] | peak [N] | noise [N] (/ peak) | momentum noise [N] "
+    differing = sweep_settings(rows)
+    head = ("| l0 [m] | dt [s] | " + "".join(f"{SWEEP_SETTING_LABELS[k]} | " for k in differing)
+            + "seed | fluid | device | t_end [s] | peak [N] | noise [N] (/ peak) | momentum noise [N] "
             "| peak to t_to [N] | noise to t_to [N] (/ peak) | band rms 4.8-10-20-35-50-75-100 Hz [N] | CG it. | wall [s] |")
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]
     for r in rows:
+        extra = "".join(f"{r.get(k, SWEEP_SETTINGS[k])} | " for k in differing)
         lines.append(
-            f"| {r['spacing_m']:g} | {r['dt_s']:g} | {r['seed']} | {r['n_fluid']} | {r['device']} | {r['t_end_s']:g} "
+            f"| {r['spacing_m']:g} | {r['dt_s']:g} | {extra}{r['seed']} | {r['n_fluid']} | {r['device']} | {r['t_end_s']:g} "
             f"| {r['peak_wall_n']:.1f} | {r['noise_wall_n']:.1f} ({100 * r['noise_wall_n'] / r['peak_wall_n']:.1f} %) "
             f"| {r['noise_momentum_n']:.1f} | {r['peak_wall_to_n']:.1f} "
             f"| {r['noise_wall_to_n']:.1f} ({100 * r['noise_wall_to_n'] / r['peak_wall_to_n']:.1f} %) "

@@ -73,3 +73,22 @@ def test_stress_and_accuracy_step_options_reject_bad_input(module, argv, message
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_noise_sweeps_name_the_settings_in_which_the_runs_differ():
+    """`noise --sweeps` compares runs of different defaults: the table and the labels must say which setting
+    differs, or two runs at the same l0, dt and seed read as one configuration."""
+    from benchmarks import noise
+    base = {"spacing_m": 0.0025, "dt_s": 2.5e-4, "seed": 2, "n_fluid": 1, "device": "cpu", "t_end_s": 5.0,
+            "peak_wall_n": 200.0, "noise_wall_n": 20.0, "noise_momentum_n": 20.0, "peak_wall_to_n": 200.0,
+            "noise_wall_to_n": 20.0, "band_rms_n": [1.0], "cg_iterations": 1.0, "wall_s": 1.0,
+            "courant_max": 0.5, "adaptive_dt": True}
+    rows = [dict(base, divergence_wall_velocity="body"), dict(base, divergence_wall_velocity="rest")]
+    assert noise.sweep_settings(rows) == ["divergence_wall_velocity"]
+    table = noise.summarise_sweeps(rows).splitlines()
+    assert "| walls |" in table[0] and "| body |" in table[2] and "| rest |" in table[3]
+    assert all(line.count("|") == table[0].count("|") for line in table)
+    # a row from before the key existed reads as its value then
+    old = dict(base, divergence_wall_velocity="rest")
+    del old["divergence_wall_velocity"]
+    assert noise.sweep_settings([old, rows[1]]) == []
