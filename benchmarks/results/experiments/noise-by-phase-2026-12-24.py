@@ -1,6 +1,6 @@
 """(Experiment record, 2026-12-24, fourth session.)  Where in the period the 2D reference case's force noise lies.
 
-For each finished run (1.2 Hz, A = 15 mm): the 5-ms means of the wall-pressure force F_y less their 4 f low-pass
+For each finished run (1.2 Hz, A = 15 mm; and every frequency of the 2D and 3D reference sweeps): the 5-ms means of the wall-pressure force F_y less their 4 f low-pass
 (the noise's definition, benchmarks/noise.py), over 2-5 s (each run's series cut at 5 s first, so that every
 run has the same window and its own low-pass), binned by the tank's phase f t mod 1 in tenths; the rms in each
 tenth, the total, and the share of the residual's power in its largest 5 % of samples.
@@ -32,7 +32,13 @@ RUNS = {
 }
 
 
-def row(label, folder):
+# the reference sweeps, every frequency, 2D and 3D (results/kobayashi-2d-l0.01, results/kobayashi-3d-l0.01)
+SWEEPS = {"2D, l0 = 0.01, defaults of 2026-12-24": "results/kobayashi-2d-l0.01",
+          "3D, l0 = 0.01, defaults of 2026-12-24": "results/kobayashi-3d-l0.01"}
+FREQUENCIES = (1.0, 1.1, 1.2, 1.3, 1.4)
+
+
+def row(label, folder, F=F):
     ds = open_netcdf(Path(folder) / "sweep.nc").sel(frequency=F, method="nearest")
     raw = ds.force.isel(component=1).values
     ok = np.isfinite(raw)
@@ -44,7 +50,7 @@ def row(label, folder):
     b = ((t[m] * F % 1.0) * BINS).astype(int)
     power = np.sort(r[m] ** 2)[::-1]
     peak = peak_force(t, fy, F)
-    return {"run": label, "folder": folder, "peak_n": peak,
+    return {"run": label, "folder": folder, "frequency_hz": F, "peak_n": peak,
             "noise_n": float(np.sqrt(np.mean(r[m] ** 2))),
             "rms_by_tenth_n": [float(np.sqrt(np.mean(r[m][b == i] ** 2))) for i in range(BINS)],
             "top_5_percent_power_share": float(power[: len(power) // 20].sum() / power.sum())}
@@ -52,6 +58,7 @@ def row(label, folder):
 
 if __name__ == "__main__":
     rows = [row(k, v) for k, v in RUNS.items()]
+    rows += [row(f"{k}, {f:g} Hz", v, f) for k, v in SWEEPS.items() for f in FREQUENCIES]
     for r in rows:
         print(f"{r['run'][:70]:70s}", " ".join(f"{x:5.1f}" for x in r["rms_by_tenth_n"]),
               f"| {r['noise_n']:5.1f} N ({100 * r['noise_n'] / r['peak_n']:.1f} %), top 5 %: {r['top_5_percent_power_share']:.2f}")
