@@ -333,6 +333,24 @@ def phase_locked_noise(time, force, frequency, *, cutoff_factor=4.0, t_start=0.0
             "periods": periods}
 
 
+def phase_rms(time, signal, frequency, *, bins=10, t_start=0.0) -> list[float]:
+    """The rms of ``signal`` [its units] in each of ``bins`` equal parts of the excitation's period, by the
+    phase f t mod 1 (bin k holds k / bins <= f t mod 1 < (k + 1) / bins), over the samples from t_start on.
+
+    For the noise residual (the force less its low-pass) this says where in the period the noise lies: the
+    quiet parts of the period give the particle noise alone, the parts that hold an impact its load as
+    well.  nan for a bin without samples.
+    """
+    t = np.asarray(time, float).ravel()
+    x = np.asarray(signal, float).ravel()
+    m = (t >= t_start) & np.isfinite(x)
+    t, x = t[m], x[m]
+    b = np.minimum(((t * frequency) % 1.0 * bins).astype(int), bins - 1)
+    n = np.bincount(b, minlength=bins)
+    s2 = np.bincount(b, weights=x * x, minlength=bins)
+    return [float(math.sqrt(s2[k] / n[k])) if n[k] else math.nan for k in range(bins)]
+
+
 def band_rms(time, signal, edges, *, t_start=0.0) -> list[float]:
     """The rms of ``signal`` [its units] in each frequency band [edges[k], edges[k+1]) [Hz], from t_start on.
 

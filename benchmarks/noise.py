@@ -50,8 +50,9 @@ Writes benchmarks/results/noise-bands.json (~2 h on 2 cores; ``--keep`` runs onl
 spacing, step, seed, device and wall time, the peak (analysis.peaks over the whole run and over t <= ``--t-to``,
 so that runs of different lengths compare over the same window), the noise as everywhere above (rms of the
 5-ms means less their 4 f low-pass over 2 s <= t <= the run's end, and over 2 s <= t <= ``--t-to``; series
-sampled finer are first averaged to 5-ms means), the momentum balance's noise, and the residual's band rms
-(4.8-10-20-35-50-75-100 Hz, what 5-ms means can hold).  Writes benchmarks/results/noise-sweeps[-LABEL].json:
+sampled finer are first averaged to 5-ms means), the momentum balance's noise, the residual's band rms
+(4.8-10-20-35-50-75-100 Hz, what 5-ms means can hold), and its rms by tenth of the period over the window with
+the quietest tenth (the noise between the impacts).  Writes benchmarks/results/noise-sweeps[-LABEL].json:
 the resolution ladder and the seed spread of the reference case at dt = 0.05 l0 (docs/accuracy.md), and
 the figure docs/noise-sweeps[-LABEL].png.
 """
@@ -354,7 +355,7 @@ def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
     """The reference case of one finished ``sweepmps run`` folder: its numerics, peak, noise and bands."""
     import xarray as xr
 
-    from analysis.peaks import band_rms, coarser_means, lowpass, peak_force
+    from analysis.peaks import band_rms, coarser_means, lowpass, peak_force, phase_rms
     path = ROOT / folder / "sweep.nc"   # ROOT / an absolute path is that path
     if not path.exists():
         raise SystemExit(f"noise --sweeps: {path} not found (the folder of a finished sweepmps run)")
@@ -387,6 +388,9 @@ def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
         if name == "wall":
             row["band_edges_hz"] = list(SWEEP_BAND_EDGES)
             row["band_rms_n"] = band_rms(t, residual, SWEEP_BAND_EDGES, t_start=t_from)
+            # where in the period it lies (the window's residual): the quietest tenth holds no impact
+            row["rms_by_tenth_to_n"] = phase_rms(t[window], r_to, frequency, bins=10, t_start=t_from)
+            row["noise_quietest_tenth_to_n"] = float(np.nanmin(row["rms_by_tenth_to_n"]))
     return row
 
 
@@ -441,15 +445,19 @@ def summarise_sweeps(rows) -> str:
     differing = sweep_settings(rows)
     head = ("| l0 [m] | dt [s] | " + "".join(f"{SWEEP_SETTING_LABELS[k]} | " for k in differing)
             + "seed | fluid | device | t_end [s] | peak [N] | noise [N] (/ peak) | momentum noise [N] "
-            "| peak to t_to [N] | noise to t_to [N] (/ peak) | band rms 4.8-10-20-35-50-75-100 Hz [N] | CG it. | wall [s] |")
+            "| peak to t_to [N] | noise to t_to [N] (/ peak) | quietest tenth of the period [N] (/ peak) "
+            "| band rms 4.8-10-20-35-50-75-100 Hz [N] | CG it. | wall [s] |")
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]
     for r in rows:
         extra = "".join(f"{r.get(k, SWEEP_SETTINGS[k])} | " for k in differing)
+        q = r.get("noise_quietest_tenth_to_n")   # absent from rows written before it was measured
+        quiet = "-" if q is None else f"{q:.1f} ({100 * q / r['peak_wall_to_n']:.1f} %)"
         lines.append(
             f"| {r['spacing_m']:g} | {r['dt_s']:g} | {extra}{r['seed']} | {r['n_fluid']} | {r['device']} | {r['t_end_s']:g} "
             f"| {r['peak_wall_n']:.1f} | {r['noise_wall_n']:.1f} ({100 * r['noise_wall_n'] / r['peak_wall_n']:.1f} %) "
             f"| {r['noise_momentum_n']:.1f} | {r['peak_wall_to_n']:.1f} "
             f"| {r['noise_wall_to_n']:.1f} ({100 * r['noise_wall_to_n'] / r['peak_wall_to_n']:.1f} %) "
+            f"| {quiet} "
             f"| {' / '.join(f'{b:.1f}' for b in r['band_rms_n'])} | {r['cg_iterations']:.0f} | {r['wall_s']:.0f} |")
     return "\n".join(lines)
 

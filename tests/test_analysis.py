@@ -338,6 +338,28 @@ def test_phase_locked_noise_splits_impacts_from_noise():
     assert math.isnan(phase_locked_noise(t[:300], base[:300], f)["noise"])   # under 3 periods
 
 
+def test_phase_rms_finds_the_part_of_the_period_that_holds_an_impact():
+    """White noise everywhere and a pulse at phase 0.3 every period: the pulse's tenth carries it, the others the
+    noise's rms alone."""
+    from analysis.peaks import phase_rms
+    rng = np.random.default_rng(5)
+    f = 1.2
+    t = np.arange(1, 20001) * 0.001
+    noise = 4.0 * rng.standard_normal(t.size)
+    pulse = 100.0 * np.exp(-((((t * f) % 1) - 0.35) / 0.01) ** 2)
+    rms = phase_rms(t, noise + pulse, f, t_start=2.0)
+    assert len(rms) == 10
+    assert int(np.argmax(rms)) == 3 and rms[3] > 5 * 4.0
+    quiet = [r for k, r in enumerate(rms) if k not in (2, 3, 4)]
+    assert all(r == pytest.approx(4.0, rel=0.15) for r in quiet)
+    # the bins' squares, weighted by their samples, give the whole window's mean square
+    late = t >= 2.0
+    b = ((t[late] * f) % 1 * 10).astype(int)
+    w = np.bincount(b, minlength=10) / late.sum()
+    assert float(np.sum(w * np.square(rms))) == pytest.approx(float(np.mean((noise + pulse)[late] ** 2)))
+    assert all(math.isnan(r) for r in phase_rms(t[:5], noise[:5], f, bins=10000)[5000:5010])
+
+
 def test_band_rms_puts_each_sine_in_its_band():
     from analysis.peaks import band_rms
     t = np.arange(0.0, 10.0, 1e-3)
