@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.peaks import coarser_means, lowpass, peak_force
+from analysis.peaks import coarser_means, lowpass, peak_force, phase_rms
 from sweepmps.dataset import open_netcdf
 
 F, BINS, T_FROM, T_TO = 1.2, 10, 2.0, 5.0
@@ -47,12 +47,11 @@ def row(label, folder, F=F):
     t, fy = t[keep], fy[keep]
     r = fy - lowpass(t, fy, 4 * F)
     m = t >= T_FROM
-    b = ((t[m] * F % 1.0) * BINS).astype(int)
     power = np.sort(r[m] ** 2)[::-1]
     peak = peak_force(t, fy, F)
     return {"run": label, "folder": folder, "frequency_hz": F, "peak_n": peak,
             "noise_n": float(np.sqrt(np.mean(r[m] ** 2))),
-            "rms_by_tenth_n": [float(np.sqrt(np.mean(r[m][b == i] ** 2))) for i in range(BINS)],
+            "rms_by_tenth_n": phase_rms(t, r, F, bins=BINS, t_start=T_FROM),
             "top_5_percent_power_share": float(power[: len(power) // 20].sum() / power.sum())}
 
 
