@@ -81,8 +81,8 @@ def test_noise_sweeps_name_the_settings_in_which_the_runs_differ():
     from benchmarks import noise
     base = {"spacing_m": 0.0025, "dt_s": 2.5e-4, "seed": 2, "n_fluid": 1, "device": "cpu", "t_end_s": 5.0,
             "peak_wall_n": 200.0, "noise_wall_n": 20.0, "noise_momentum_n": 20.0, "peak_wall_to_n": 200.0,
-            "noise_wall_to_n": 20.0, "noise_quietest_tenth_to_n": 8.0, "band_rms_n": [1.0], "cg_iterations": 1.0, "wall_s": 1.0,
-            "courant_max": 0.5, "adaptive_dt": True}
+            "noise_wall_to_n": 20.0, "noise_quietest_tenth_to_n": 8.0, "band_rms_n": [1.0], "cg_iterations": 1.0,
+            "wall_s": 1.0, "courant_max": 0.5, "adaptive_dt": True}
     rows = [dict(base, divergence_wall_velocity="body"), dict(base, divergence_wall_velocity="rest")]
     assert noise.sweep_settings(rows) == ["divergence_wall_velocity"]
     table = noise.summarise_sweeps(rows).splitlines()
