@@ -22,9 +22,14 @@ def _fmt_s(s: float) -> str:
 
 
 class Reporter:
-    """One line per case started/finished on stderr; a progress bar on rank 0 when stderr is a TTY."""
+    """One line per case started/finished on stderr; a progress bar on rank 0 when stderr is a TTY.
 
-    def __init__(self, comm, device: str, todo: list, costs: dict, stream=None):
+    Where stderr is not a terminal (a batch job's log, ``nohup``) every rank instead writes a progress line
+    at most every ``log_interval`` wall seconds: the case's simulated time, and its time left from the
+    simulated seconds per wall second since the case (re)started.
+    """
+
+    def __init__(self, comm, device: str, todo: list, costs: dict, stream=None, log_interval: float = 60.0):
         self.comm, self.device = comm, device
         self.stream = stream or sys.stderr
         self.tty = comm.rank == 0 and hasattr(self.stream, "isatty") and self.stream.isatty()
@@ -34,6 +39,9 @@ class Reporter:
         self.t0 = time.perf_counter()
         self.my_cost = 0.0
         self.bar_shown = False
+        self.log_interval = log_interval
+        self._case_clock = None  # (wall at the case's start, simulated t then), set by started()
+        self._last_log = 0.0
 
     def _line(self, text):
         if self.bar_shown:
@@ -45,6 +53,8 @@ class Reporter:
     def started(self, i, case, resumed_at=None):
         extra = f", resuming at t = {resumed_at:.3f} s" if resumed_at is not None else ""
         self._line(f"start {case.case_id} ({i + 1}/{self.n}){extra}")
+        self._case_clock = None
+        self._last_log = time.perf_counter()
 
     def finished(self, i, case, status, wall, cost):
         self.my_cost += cost
@@ -55,9 +65,19 @@ class Reporter:
                    f"{'' if status == 'ok' else ' (' + status + ')'}; about {_fmt_s(left)} left")
 
     def progress(self, case, t, t_end):
-        if not self.tty:
-            return
         now = time.perf_counter()
+        if self._case_clock is None:
+            self._case_clock = (now, t)
+        if not self.tty:
+            if now - self._last_log >= self.log_interval and t < t_end:
+                self._last_log = now
+                wall0, t0 = self._case_clock
+                rate = (t - t0) / (now - wall0) if now > wall0 else 0.0
+                left = (t_end - t) / rate if rate > 0 else math.nan
+                frac = min(max(t / t_end, 0.0), 1.0) if t_end > 0 else 1.0
+                self._line(f"{case.case_id} t = {t:.3f}/{t_end:g} s ({100 * frac:.1f} %), "
+                           f"about {_fmt_s(left)} left for this case")
+            return
         if now - getattr(self, "_last_bar", 0.0) < 0.2 and t < t_end:
             return
         self._last_bar = now
