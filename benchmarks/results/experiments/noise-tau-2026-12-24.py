@@ -1,0 +1,70 @@
+"""(Experiment record, 2026-12-24, fifth session.)  Is the density term's rate what makes the step's noise at l0 = 0.0025?
+
+At l0 = 0.0025 (2D reference case, 1.2 Hz, A = 15 mm) halving the step from 2.5e-4 to 1.25e-4 s cut the force
+noise from 16.7 / 22.0 % to 10.4 / 14.2 % of the peak (seeds 12345 / 2).  With the density term's weight fixed
+per step (gamma = 0.01), halving the step doubles its rate gamma / dt.  These runs keep dt = 2.5e-4 s and set
+numerics.density_relaxation_time = 0.0125 s, i.e. gamma = dt / tau = 0.02 a step: the rate of the halved step.
+If the noise falls as with the halved step, the density term's rate makes it; if not, something else per step.
+For every run: the 5-ms means of the wall-pressure F_y less their 4 f low-pass over 2 s ... T (each series cut at
+T first, so every run has the same window and its own low-pass), its rms (noise), the peak, the rms by tenth
+of the period and the peaks of the wall pressures and of the momentum balance.
+Run from the repository root:  python benchmarks/results/experiments/noise-tau-2026-12-24.py [T]
+(T = 5 s unless given; an unfinished run's sweep.nc from `sweepmps gather` holds its checkpoint's series).
+Writes benchmarks/results/experiments/noise-tau-2026-12-24-t<T>.json.
+"""
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from analysis.peaks import coarser_means, lowpass, peak_force, phase_rms
+from sweepmps.dataset import open_netcdf
+
+F, T_FROM = 1.2, 2.0
+R = "results/kobayashi-2d-l0.0025-f1.2-"
+RUNS = {
+    "defaults (dt 2.5e-4 s, gamma 0.01), seed 12345": R + "defaults-2026-12-24-seed12345-5s",
+    "defaults (dt 2.5e-4 s, gamma 0.01), seed 2": R + "defaults-2026-12-24-seed2-5s",
+    "dt 1.25e-4 s (gamma 0.01), seed 12345": R + "dt1.25e-4-2026-12-24-seed12345-5s",
+    "dt 1.25e-4 s (gamma 0.01), seed 2": R + "dt1.25e-4-2026-12-24-seed2-5s",
+    "dt 2.5e-4 s, tau 0.0125 s (gamma 0.02), seed 12345": R + "tau0.0125-2026-12-24-seed12345",
+    "dt 2.5e-4 s, tau 0.0125 s (gamma 0.02), seed 2": R + "tau0.0125-2026-12-24-seed2",
+    "dt 2.5e-4 s, courant_max 0.25, seed 12345": R + "courant-0.25-2026-12-24-seed12345-5s",
+}
+
+
+def row(label, folder, t_to):
+    ds = open_netcdf(Path(folder) / "sweep.nc").sel(frequency=F, method="nearest")
+    out = {"run": label, "folder": folder, "status": str(ds.status.values)}
+    for name, var in (("wall", "force"), ("momentum", "force_momentum")):
+        raw = ds[var].isel(component=1).values
+        ok = np.isfinite(raw)
+        t, fy = coarser_means(ds.time.values[ok], raw[ok], 0.005)
+        keep = t <= t_to + 1e-9
+        t, fy = t[keep], fy[keep]
+        out[f"{name}_peak_n"] = peak_force(t, fy, F)
+        if name == "wall":
+            out["t_end_s"] = float(t[-1])
+            r = fy - lowpass(t, fy, 4 * F)
+            m = t >= T_FROM
+            out["noise_n"] = float(np.sqrt(np.mean(r[m] ** 2)))
+            out["rms_by_tenth_n"] = phase_rms(t, r, F, bins=10, t_start=T_FROM)
+    out["noise_over_peak"] = out["noise_n"] / out["wall_peak_n"]
+    return out
+
+
+if __name__ == "__main__":
+    t_to = float(sys.argv[1]) if len(sys.argv) > 1 else 5.0
+    rows = [row(k, v, t_to) for k, v in RUNS.items() if (Path(v) / "sweep.nc").is_file()]
+    short = [r["run"] for r in rows if r["t_end_s"] < t_to - 0.01]
+    if short:
+        sys.exit(f"runs shorter than T = {t_to:g} s: {short}")
+    for r in rows:
+        print(f"{r['run'][:52]:52s}", " ".join(f"{x:5.1f}" for x in r["rms_by_tenth_n"]),
+              f"| {r['noise_n']:5.1f} N ({100 * r['noise_over_peak']:.1f} %), peak {r['wall_peak_n']:.1f} / "
+              f"{r['momentum_peak_n']:.1f} N")
+    out = Path(__file__).with_name(f"noise-tau-2026-12-24-t{t_to:g}.json")
+    out.write_text(json.dumps({"what": __doc__.split("\n\n")[1].replace("\n", " "), "window_s": [T_FROM, t_to],
+                               "frequency_hz": F, "rows": rows}, indent=1))
+    print("wrote", out)
