@@ -5,7 +5,7 @@ the system's length per iteration, hundreds of iterations a step.  OpenBLAS spli
 its threads above about 10,000 entries (2D from l0 = 0.0025, 3D at every reference spacing); each split
 costs a wake-up of the other threads, and where another process holds the core a thread waits for,
 the dot product waits a scheduler slice.  The case: the 2D reference tank (half-full cylinder, sway at
-1.2 Hz) at l0 = 0.0025 (about 18,000 PPE rows), no settling, ``--steps`` steps from rest after
+1.2 Hz) at l0 = 0.0025 (14,478 PPE rows), no settling, ``--steps`` steps from rest after
 ``--warm`` steps; each configuration runs ``--procs`` copies of the case at once (``--procs 1``: alone;
 the machine's core count: one run per core, as MPI ranks or ``nohup`` runs share a node) in separate
 processes, with OPENBLAS_NUM_THREADS / OMP_NUM_THREADS / MKL_NUM_THREADS unset (OpenBLAS' default:

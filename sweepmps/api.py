@@ -80,6 +80,10 @@ def run(job_or_path, out=None, *, backend: str = "auto", overrides=None, force: 
     A user mistake raises :class:`sweepfiles.jobfile.JobError` before anything is written.
     Cases that fail do not raise: their ``status`` says ``failed: <why>`` (and a
     :class:`RuntimeWarning` says how many failed).  If gathering fails, RuntimeError.
+
+    Unlike the command line, this does not limit NumPy's BLAS threads (it loads before this is
+    called): where several runs share the cores, set ``OPENBLAS_NUM_THREADS=1`` before importing
+    NumPy (docs/performance.md, "One BLAS thread per run").
     """
     import warnings
 

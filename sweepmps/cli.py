@@ -129,8 +129,22 @@ def cmd_gather(args) -> int:
     return 0
 
 
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def one_blas_thread(environ) -> dict:
+    """The thread settings to add to ``environ`` before NumPy loads: one BLAS thread per process unless the
+    user set any of :data:`BLAS_THREAD_VARIABLES` (then none).  The NumPy backend's CG splits its dot
+    products over OpenBLAS' threads, one per core; where runs share the cores (MPI ranks on a CPU node,
+    runs side by side) the threads wait for each other's cores (benchmarks/blas_threads.py, docs/performance.md)."""
+    if any(v in environ for v in BLAS_THREAD_VARIABLES):
+        return {}
+    return {v: "1" for v in BLAS_THREAD_VARIABLES}
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    os.environ.update(one_blas_thread(os.environ))
     if argv and argv[0] in ("analyze", "theory"):
         return _lazy(argv[0], argv[1:])
     args = build_parser().parse_args(argv)

@@ -8,7 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from sweepmps.cli import one_blas_thread
+
+# as `sweepmps run`: one BLAS thread per test worker (-n auto runs one per core), set before NumPy loads
+os.environ.update(one_blas_thread(os.environ))
+
+import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ROOT / "jobs" / "tiny_2d.toml"

@@ -352,3 +352,14 @@ def test_snapshots_in_the_inertial_frame(run_cli, tmp_path):
             np.testing.assert_array_equal(point_data["velocity"][:, 1:], g["velocity_inertial"][()])
             if k == 2:   # the tank has moved in the inertial frame
                 assert np.abs(points[nf:, 1:] - g["position"][nf:]).max() > 1e-3
+
+
+def test_one_blas_thread_unless_the_user_set_one(monkeypatch, tmp_path):
+    from sweepmps import cli
+
+    assert cli.one_blas_thread({}) == {v: "1" for v in cli.BLAS_THREAD_VARIABLES}
+    assert cli.one_blas_thread({"OMP_NUM_THREADS": "4"}) == {}     # a batch script's own setting stands
+    for v in cli.BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(v, raising=False)
+    assert cli.main(["gather", str(tmp_path / "none")]) == 2       # main sets them before anything loads
+    assert all(cli.os.environ[v] == "1" for v in cli.BLAS_THREAD_VARIABLES)
