@@ -347,8 +347,11 @@ SWEEP_BAND_EDGES = (4.8, 10.0, 20.0, 35.0, 50.0, 75.0, 100.0)   # [Hz]; 5-ms mea
 SWEEP_SAMPLING = 0.005                                          # [s] the noise's definition: 5-ms means
 # numerics keys whose value a sweep row records, with the value a run's config meant where it lacks the key (the
 # key did not exist yet), and their labels in the figure and the table where the runs differ in them
-SWEEP_SETTINGS = {"divergence_wall_velocity": "rest", "courant_max": 0.5, "adaptive_dt": False}
-SWEEP_SETTING_LABELS = {"divergence_wall_velocity": "walls", "courant_max": "Courant max", "adaptive_dt": "adaptive"}
+SWEEP_SETTINGS = {"divergence_wall_velocity": "rest", "courant_max": 0.5, "adaptive_dt": False,
+                  "collision_distance": 0.5, "density_relaxation_time": 0.0, "surface_blend": 0.0}
+SWEEP_SETTING_LABELS = {"divergence_wall_velocity": "walls", "courant_max": "Courant max", "adaptive_dt": "adaptive",
+                        "collision_distance": "collision [l0]", "density_relaxation_time": "tau [s]",
+                        "surface_blend": "blend"}
 
 
 def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:

@@ -93,3 +93,6 @@ def test_noise_sweeps_name_the_settings_in_which_the_runs_differ():
     old = dict(base, divergence_wall_velocity="rest")
     del old["divergence_wall_velocity"]
     assert noise.sweep_settings([old, rows[1]]) == []
+    # the collision model's reach: a run without the key ran at 0.5 l0
+    assert noise.sweep_settings([dict(rows[0], collision_distance=0.4), rows[0]]) == ["collision_distance"]
+    assert "| collision [l0] |" in noise.summarise_sweeps([dict(rows[0], collision_distance=0.4), rows[0]]).splitlines()[0]

@@ -5,9 +5,11 @@ noise from 16.7 / 22.0 % to 10.4 / 14.2 % of the peak (seeds 12345 / 2).  With t
 per step (gamma = 0.01), halving the step doubles its rate gamma / dt.  These runs keep dt = 2.5e-4 s and set
 numerics.density_relaxation_time = 0.0125 s, i.e. gamma = dt / tau = 0.02 a step: the rate of the halved step.
 If the noise falls as with the halved step, the density term's rate makes it; if not, something else per step.
+Three more runs take out two other per-step terms at dt = 2.5e-4 s: the surface blend (numerics.surface_blend
+= 0, the sharp switch, no one-step lag) (seed 12345) and the collision model's reach (numerics.collision_distance = 0.4 l0; seeds 12345 / 2).
 For every run: the 5-ms means of the wall-pressure F_y less their 4 f low-pass over 2 s ... T (each series cut at
 T first, so every run has the same window and its own low-pass), its rms (noise), the peak, the rms by tenth
-of the period and the peaks of the wall pressures and of the momentum balance.
+of the period, and the peaks and noise of the wall pressures and of the momentum balance.
 Run from the repository root:  python benchmarks/results/experiments/noise-tau-2026-12-24.py [T]
 (T = 5 s unless given; an unfinished run's sweep.nc from `sweepmps gather` holds its checkpoint's series).
 Writes benchmarks/results/experiments/noise-tau-2026-12-24-t<T>.json.
@@ -31,6 +33,9 @@ RUNS = {
     "dt 2.5e-4 s, tau 0.0125 s (gamma 0.02), seed 12345": R + "tau0.0125-2026-12-24-seed12345",
     "dt 2.5e-4 s, tau 0.0125 s (gamma 0.02), seed 2": R + "tau0.0125-2026-12-24-seed2",
     "dt 2.5e-4 s, courant_max 0.25, seed 12345": R + "courant-0.25-2026-12-24-seed12345-5s",
+    "dt 2.5e-4 s, surface_blend 0, seed 12345": R + "no-blend-2026-12-24-seed12345",
+    "dt 2.5e-4 s, collision_distance 0.4 l0, seed 12345": R + "collision-0.4-2026-12-24-seed12345",
+    "dt 2.5e-4 s, collision_distance 0.4 l0, seed 2": R + "collision-0.4-2026-12-24-seed2",
 }
 
 
@@ -44,12 +49,14 @@ def row(label, folder, t_to):
         keep = t <= t_to + 1e-9
         t, fy = t[keep], fy[keep]
         out[f"{name}_peak_n"] = peak_force(t, fy, F)
+        r = fy - lowpass(t, fy, 4 * F)
+        m = t >= T_FROM
         if name == "wall":
             out["t_end_s"] = float(t[-1])
-            r = fy - lowpass(t, fy, 4 * F)
-            m = t >= T_FROM
             out["noise_n"] = float(np.sqrt(np.mean(r[m] ** 2)))
             out["rms_by_tenth_n"] = phase_rms(t, r, F, bins=10, t_start=T_FROM)
+        else:
+            out["momentum_noise_n"] = float(np.sqrt(np.mean(r[m] ** 2)))
     out["noise_over_peak"] = out["noise_n"] / out["wall_peak_n"]
     return out
 
@@ -63,7 +70,7 @@ if __name__ == "__main__":
     for r in rows:
         print(f"{r['run'][:52]:52s}", " ".join(f"{x:5.1f}" for x in r["rms_by_tenth_n"]),
               f"| {r['noise_n']:5.1f} N ({100 * r['noise_over_peak']:.1f} %), peak {r['wall_peak_n']:.1f} / "
-              f"{r['momentum_peak_n']:.1f} N")
+              f"{r['momentum_peak_n']:.1f} N, momentum noise {r['momentum_noise_n']:.1f} N")
     out = Path(__file__).with_name(f"noise-tau-2026-12-24-t{t_to:g}.json")
     out.write_text(json.dumps({"what": __doc__.split("\n\n")[1].replace("\n", " "), "window_s": [T_FROM, t_to],
                                "frequency_hz": F, "rows": rows}, indent=1))
