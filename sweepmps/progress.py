@@ -40,7 +40,7 @@ class Reporter:
         self.my_cost = 0.0
         self.bar_shown = False
         self.log_interval = log_interval
-        self._case_clock = None  # (wall at the case's start, simulated t then), set by started()
+        self._case_clock = None  # (wall, simulated t) at the case's first sample; started() clears it
         self._last_log = 0.0
 
     def _line(self, text):
