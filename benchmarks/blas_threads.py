@@ -28,8 +28,9 @@ import sys
 import time
 from pathlib import Path
 
+from sweepmps.cli import BLAS_THREAD_VARIABLES as THREAD_VARS
+
 ROOT = Path(__file__).resolve().parent.parent
-THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def child(spacing: float, steps: int, warm: int) -> None:

@@ -16,8 +16,9 @@ Run from the repository root:
 import os
 import sys
 
-for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_v, "1")
+from sweepmps.cli import one_blas_thread
+
+os.environ.update(one_blas_thread(os.environ))   # as `sweepmps run`, before NumPy loads
 
 import numpy as np  # noqa: E402
 

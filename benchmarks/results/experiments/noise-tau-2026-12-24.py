@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.peaks import coarser_means, lowpass, peak_force, phase_rms
+sys.path.insert(0, str(Path(__file__).resolve().parents[3]))   # the repository root, for benchmarks.noise
+from benchmarks.noise import sweep_row  # noqa: E402
 from sweepmps.dataset import open_netcdf
 
 F, T_FROM = 1.2, 2.0
@@ -40,23 +41,14 @@ RUNS = {
 
 
 def row(label, folder, t_to):
+    """benchmarks.noise's sweep row of the run over 2 s ... t_to (its window's own low-pass), the fields named here."""
+    r = sweep_row(folder, frequency=F, t_from=T_FROM, t_to=t_to)
     ds = open_netcdf(Path(folder) / "sweep.nc").sel(frequency=F, method="nearest")
-    out = {"run": label, "folder": folder, "status": str(ds.status.values)}
-    for name, var in (("wall", "force"), ("momentum", "force_momentum")):
-        raw = ds[var].isel(component=1).values
-        ok = np.isfinite(raw)
-        t, fy = coarser_means(ds.time.values[ok], raw[ok], 0.005)
-        keep = t <= t_to + 1e-9
-        t, fy = t[keep], fy[keep]
-        out[f"{name}_peak_n"] = peak_force(t, fy, F)
-        r = fy - lowpass(t, fy, 4 * F)
-        m = t >= T_FROM
-        if name == "wall":
-            out["t_end_s"] = float(t[-1])
-            out["noise_n"] = float(np.sqrt(np.mean(r[m] ** 2)))
-            out["rms_by_tenth_n"] = phase_rms(t, r, F, bins=10, t_start=T_FROM)
-        else:
-            out["momentum_noise_n"] = float(np.sqrt(np.mean(r[m] ** 2)))
+    ok = np.isfinite(ds.force.isel(component=1).values)
+    out = {"run": label, "folder": folder, "status": str(ds.status.values),
+           "t_end_s": float(min(ds.time.values[ok][-1], t_to)), "wall_peak_n": r["peak_wall_to_n"],
+           "momentum_peak_n": r["peak_momentum_to_n"], "noise_n": r["noise_wall_to_n"],
+           "momentum_noise_n": r["noise_momentum_to_n"], "rms_by_tenth_n": r["rms_by_tenth_to_n"]}
     out["noise_over_peak"] = out["noise_n"] / out["wall_peak_n"]
     return out
 
