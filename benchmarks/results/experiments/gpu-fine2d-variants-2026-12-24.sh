@@ -4,7 +4,8 @@
 # on the one GPU, to T_END s, force every 1 ms, resumable (checkpoints every 0.5 s in runs/k2d-v-TAG-seedS).
 #   VARIANTS="defaults: surface:numerics.collision_scope=surface" SEEDS="12345 2" CAP=560 \
 #     bash benchmarks/results/experiments/gpu-fine2d-variants-2026-12-24.sh
-# Each variant is TAG:KEY=VALUE[,KEY=VALUE...] (nothing after the colon: the defaults).  Brings back OUT/env.log,
+# Each variant is TAG[@SEED]:KEY=VALUE[,KEY=VALUE...] (nothing after the colon: the defaults; @SEED: that seed
+# only, instead of SEEDS).  Brings back OUT/env.log,
 # OUT/variants.log, OUT/variants.tgz (finished runs' force series, no checkpoints), OUT/variants-ckpt.tgz.
 set -u
 source scripts/gpu_env.sh
@@ -13,10 +14,12 @@ echo "commit $SWEEPMPS_COMMIT $(date -u +%F)" | tee -a "$OUT/env.log"
 T=$SECONDS
 for v in ${VARIANTS:-defaults:}; do
   tag=${v%%:*}; rest=${v#*:}
+  seeds=${SEEDS:-12345}
+  case $tag in *@*) seeds=${tag#*@}; tag=${tag%@*} ;; esac
   sets=()
   IFS=, read -ra kv <<< "$rest"
   for x in "${kv[@]}"; do [ -n "$x" ] && sets+=(--set "numerics.$x"); done
-  for s in ${SEEDS:-12345}; do
+  for s in $seeds; do
     timeout "${CAP:-560}" python -m sweepmps.cli run jobs/kobayashi_2d.toml --backend cupy \
         --set "excitation.frequency=[1.2]" --set numerics.spacing=0.0025 --set numerics.dt=2.5e-4 "${sets[@]}" \
         --set "numerics.t_end=${T_END:-5.0}" --set numerics.seed=$s --set output.interval=0.001 \
