@@ -348,9 +348,10 @@ SWEEP_SAMPLING = 0.005                                          # [s] the noise'
 # numerics keys whose value a sweep row records, with the value a run's config meant where it lacks the key (the
 # key did not exist yet), and their labels in the figure and the table where the runs differ in them
 SWEEP_SETTINGS = {"divergence_wall_velocity": "rest", "courant_max": 0.5, "adaptive_dt": False,
-                  "collision_distance": 0.5, "density_relaxation_time": 0.0, "surface_blend": 0.0}
+                  "collision_distance": 0.5, "restitution": 0.2, "density_relaxation_time": 0.0, "surface_blend": 0.0}
 SWEEP_SETTING_LABELS = {"divergence_wall_velocity": "walls", "courant_max": "Courant max", "adaptive_dt": "adaptive",
-                        "collision_distance": "collision [l0]", "density_relaxation_time": "tau [s]",
+                        "collision_distance": "collision [l0]", "restitution": "restitution",
+                        "density_relaxation_time": "tau [s]",
                         "surface_blend": "blend"}
 
 

@@ -96,3 +96,4 @@ def test_noise_sweeps_name_the_settings_in_which_the_runs_differ():
     # the collision model's reach: a run without the key ran at 0.5 l0
     assert noise.sweep_settings([dict(rows[0], collision_distance=0.4), rows[0]]) == ["collision_distance"]
     assert "| collision [l0] |" in noise.summarise_sweeps([dict(rows[0], collision_distance=0.4), rows[0]]).splitlines()[0]
+    assert noise.sweep_settings([dict(rows[0], restitution=0.0), rows[0]]) == ["restitution"]
