@@ -1,9 +1,13 @@
 # (Experiment record, 2026-12-24, sixth session: run as  python collision-stats-2026-12-24.py L0 SEED T_END OUT.json  from the
-# repository root, with OPENBLAS_NUM_THREADS=1; the summary collision-stats-2026-12-24.json comes from collision-stats-summary-2026-12-24.py.)
-"""Per-step statistics of the collision model in the 2D reference case (1.2 Hz, A = 15 mm)."""
-import json, sys, time
-import numpy as np
-from solver import Simulation, config_from_dict, make_backend, run
+# repository root; the summary collision-stats-2026-12-24.json comes from collision-stats-summary-2026-12-24.py.)
+"""Per-step statistics of the collision model in the 2D reference case (1.2 Hz, A = 15 mm): the approaching pairs
+inside its reach (fluid-fluid, of them with an end flagged free surface the step before, and fluid-wall), their
+mean approach per numerics.dt in l0 and distance in l0, and the normal momentum they exchange."""
+import json, os, sys, time
+from sweepmps.cli import one_blas_thread
+os.environ.update(one_blas_thread(os.environ))   # as `sweepmps run`, before NumPy loads
+import numpy as np  # noqa: E402
+from solver import Simulation, config_from_dict, make_backend  # noqa: E402
 l0 = float(sys.argv[1]); seed = int(sys.argv[2]); t_end = float(sys.argv[3]); out = sys.argv[4]
 extra = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
 cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
@@ -27,7 +31,8 @@ def stab(be, nb, vel, n, l0_):
     state.update(n_ff=int(hit.sum()), n_ff_surf=nsurf, n_fb=int(hitb.sum()),
                  vn_ff=float(-vn[hit].mean() * n.dt / l0_) if hit.any() else 0.0,
                  r_ff=float((g.r[m][hit] / l0_).mean()) if hit.any() else 0.0,
-                 dp_ff=float(np.abs(0.5 * 1.2 * vn[hit]).sum() * sim.mass), dp_fb=float(np.abs(1.2 * vnb[hitb]).sum() * sim.mass),
+                 dp_ff=float(np.abs(0.5 * (1 + n.restitution) * vn[hit]).sum() * sim.mass),
+                 dp_fb=float(np.abs((1 + n.restitution) * vnb[hitb]).sum() * sim.mass),
                  n_moved=int((dv2 > 0).sum()))
     return dv, w
 sim.stabiliser = stab
