@@ -394,3 +394,36 @@ def coarser_means(time, series, interval):
     n = (t.size - 1) // k * k
     blocks = x[1:n + 1].reshape(n // k, k, *x.shape[1:]).mean(axis=1)
     return np.concatenate([t[:1], t[k:n + 1:k]]), np.concatenate([x[:1], blocks])
+
+
+def impact_impulses(time, residual, frequency, *, half_width=0.01, t_start=0.0, t_end=None) -> dict:
+    """The largest impact of each half period of the excitation in a force residual (the force less its low-pass,
+    signed so that positive is along the low-pass: ``(f - low) * sign(low)``), and the impulse it carries.
+
+    For each half period [k/(2f), (k+1)/(2f)) wholly inside [t_start, t_end]: the largest sample of ``residual``
+    [N] (``peaks``), and the residual's integral over +-``half_width`` s about that sample, ``impulses`` [N s]
+    (the samples are interval means, so their sum times the interval is the exact integral).  An impact that a
+    liquid delivers in less than one sampling interval puts impulse / interval into one sample, whatever its
+    duration, so ``impulse_only_rms`` = sqrt(sum impulses^2 / interval^2 / samples in the window) is the noise that
+    the impacts' impulses alone give at this sampling [N]: how much of a residual's rms its impacts' impulses
+    account for.  ``interval`` is the samples' spacing [s].
+    """
+    t = np.asarray(time, float).ravel()
+    x = np.asarray(residual, float).ravel()
+    interval = float(np.median(np.diff(t)))
+    t_end = t[-1] if t_end is None else t_end
+    half = 0.5 / frequency
+    peaks, impulses, times = [], [], []
+    for k in range(int(math.ceil(t_start / half - 1e-9)), int(math.floor(t_end / half + 1e-9))):
+        m = (t > k * half) & (t <= (k + 1) * half)
+        if m.sum() < 2:
+            continue
+        i = np.flatnonzero(m)[np.argmax(x[m])]
+        w = (t > t[i] - half_width - 1e-12) & (t < t[i] + half_width + 1e-12)
+        peaks.append(float(x[i]))
+        impulses.append(float(np.sum(x[w]) * interval))
+        times.append(float(t[i]))
+    window = (t >= t_start) & (t <= t_end)
+    j = np.asarray(impulses)
+    only = float(math.sqrt(np.sum((j / interval) ** 2) / max(int(window.sum()), 1))) if j.size else math.nan
+    return {"times": times, "peaks": peaks, "impulses": impulses, "interval": interval, "impulse_only_rms": only}

@@ -466,6 +466,46 @@ def summarise_sweeps(rows) -> str:
     return "\n".join(lines)
 
 
+def impacts_row(folder, frequency=1.2, t_from=2.0, t_to=5.0) -> dict:
+    """One finished run's impacts (analysis.peaks.impact_impulses over t_from <= t <= t_to of its 5-ms means): the
+    largest residual of each half period, the impulse about it, and the noise that those impulses alone give."""
+    import xarray as xr
+
+    from analysis.peaks import coarser_means, impact_impulses, lowpass
+    base = sweep_row(folder, frequency=frequency, t_from=t_from, t_to=t_to)
+    case = xr.open_dataset(ROOT / folder / "sweep.nc").sel(frequency=frequency, method="nearest")
+    raw = case.force.isel(component=1).values
+    ok = np.isfinite(raw)
+    t, fy = coarser_means(case.time.values[ok], raw[ok], SWEEP_SAMPLING)
+    w = t <= t_to + 1e-9
+    t, fy = t[w], fy[w]
+    low = lowpass(t, fy, 4 * frequency)
+    residual = (fy - low) * np.sign(low)
+    imp = impact_impulses(t, residual, frequency, t_start=t_from, t_end=t_to)
+    keep = ("folder", "spacing_m", "dt_s", "seed", "device", "t_from", "t_to", "peak_wall_to_n", "noise_wall_to_n")
+    row = {k: base[k] for k in keep}
+    row.update(imp)
+    row["impulse_mean_n_s"] = float(np.mean(imp["impulses"]))
+    row["impulse_sd_n_s"] = float(np.std(imp["impulses"]))
+    row["impact_peak_mean_n"] = float(np.mean(imp["peaks"]))
+    row["impact_peak_sd_n"] = float(np.std(imp["peaks"]))
+    return row
+
+
+def summarise_impacts(rows) -> str:
+    head = ("| l0 [m] | dt [s] | seed | device | noise [N] (/ peak) | impacts | largest residual a half period: "
+            "mean (sd) [N] | impulse about it, +-10 ms: mean (sd) [N s] | the impulses alone [N] (/ peak) |")
+    lines = [head, "|" + " --- |" * (head.count("|") - 1)]
+    for r in rows:
+        pk = r["peak_wall_to_n"]
+        lines.append(f"| {r['spacing_m']:g} | {r['dt_s']:g} | {r['seed']} | {r['device']} "
+                     f"| {r['noise_wall_to_n']:.1f} ({100 * r['noise_wall_to_n'] / pk:.1f} %) | {len(r['impulses'])} "
+                     f"| {r['impact_peak_mean_n']:.0f} ({r['impact_peak_sd_n']:.0f}) "
+                     f"| {r['impulse_mean_n_s']:.2f} ({r['impulse_sd_n_s']:.2f}) "
+                     f"| {r['impulse_only_rms']:.1f} ({100 * r['impulse_only_rms'] / pk:.1f} %) |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
@@ -480,8 +520,15 @@ def main(argv=None) -> int:
     ap.add_argument("--bands", action="store_true", help="the reference case's noise by frequency band, over l0 and dt")
     ap.add_argument("--sweeps", nargs="+", metavar="DIR", help="summarise finished runs of the reference case, run nothing")
     ap.add_argument("--t-to", type=float, default=7.5, help="with --sweeps: the common window's end [s] (default 7.5)")
+    ap.add_argument("--impacts", nargs="+", metavar="DIR", help="the impacts of finished runs of the reference case "
+                    "(each half period's largest residual and its impulse, over 2 s <= t <= --t-to), run nothing")
     args = ap.parse_args(argv)
     commit = source_commit()   # "+modified" where the code differs from the commit
+    if args.impacts:
+        rows = [impacts_row(d, t_to=args.t_to) for d in args.impacts]
+        rows.sort(key=lambda r: (-r["spacing_m"], -r["dt_s"], r["seed"] != 12345, r["seed"]))
+        return write_noise_result(f"noise-impacts{'-' + args.label if args.label else ''}", "noise --impacts", commit,
+                                  rows, summarise_impacts(rows))
     if args.sweeps:
         rows = [sweep_row(d, t_to=args.t_to) for d in args.sweeps]
         rows.sort(key=lambda r: (-r["spacing_m"], r["seed"] != 12345, r["seed"]))

@@ -396,3 +396,29 @@ def test_coarser_means_are_the_means_over_the_longer_interval():
     assert np.allclose(fc, f5, rtol=0, atol=1e-12)
     t_same, f_same = coarser_means(t5, f5, 5e-3)                # already at the interval: unchanged
     assert np.array_equal(t_same, t5) and np.array_equal(f_same, f5)
+
+
+def test_impact_impulses_find_each_half_periods_impact_and_its_impulse():
+    """Pulses of known impulse, one in each half period, narrower than a sample, on white noise: each is found at its
+    time, its impulse recovered, and the impulses-only rms is what pulses of impulse / interval in one sample give."""
+    from analysis.peaks import impact_impulses
+    rng = np.random.default_rng(7)
+    f, dt = 1.2, 0.005
+    t = np.arange(1, 2001) * dt                       # 10 s of 5-ms means
+    x = 2.0 * rng.standard_normal(t.size)
+    half = 0.5 / f
+    kicks = {k: 0.2 + 0.05 * (k % 3) for k in range(24)}    # [N s]
+    at = {}
+    for k, j in kicks.items():
+        i = int(np.argmin(np.abs(t - (k * half + 0.37 * half))))
+        x[i] += j / dt                                 # the whole impulse in one 5-ms mean
+        at[k] = t[i]
+    out = impact_impulses(t, x, f, t_start=2.0, t_end=8.0)
+    ks = [k for k in kicks if k * half >= 2.0 - 1e-9 and (k + 1) * half <= 8.0 + 1e-9]
+    assert out["times"] == pytest.approx([at[k] for k in ks])
+    # five noise samples in each +-10 ms window: 3 standard deviations of their sum
+    assert out["impulses"] == pytest.approx([kicks[k] for k in ks], abs=3 * 2.0 * math.sqrt(5) * dt)
+    assert out["interval"] == pytest.approx(dt)
+    window = (t >= 2.0) & (t <= 8.0)
+    expected = math.sqrt(sum((kicks[k] / dt) ** 2 for k in ks) / window.sum())
+    assert out["impulse_only_rms"] == pytest.approx(expected, rel=0.05)
