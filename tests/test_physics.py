@@ -247,6 +247,37 @@ def test_dam_break_surge_front():
 
 DAM_BREAK_TOLERANCE = 0.10
 
+IMPACT_TOLERANCE = 0.10    # the wall's impulse against pressure-impulse theory, l0 = 0.005 (docs/accuracy.md)
+
+
+def test_pressure_impulse_of_a_long_column_is_cooker_and_peregrines():
+    """The series for a column much longer than high tends to 14 zeta(3) / pi^3 rho U H^2 (Cooker & Peregrine 1995);
+    it is linear in U, and a column as long as high takes less (8 % less: the back face's P = 0 is nearer)."""
+    import benchmarks.impact as bench
+    zeta3 = 1.2020569031595942
+    h = 0.1
+    assert bench.pressure_impulse(1.0, h, 100 * h) == pytest.approx(14 * zeta3 / math.pi ** 3 * 1000.0 * h * h, rel=1e-6)
+    assert bench.pressure_impulse(2.0, h, 0.5 * h) == pytest.approx(2 * bench.pressure_impulse(1.0, h, 0.5 * h))
+    assert bench.pressure_impulse(1.0, h, h) == pytest.approx(0.921 * bench.pressure_impulse(1.0, h, 100 * h), rel=1e-3)
+
+
+@pytest.mark.parametrize("impact, overrides", [
+    ("flat", {}),
+    ("arrival", {"surface_blend": 0.0}),
+    pytest.param("arrival", {}, marks=pytest.mark.xfail(strict=True, reason=(
+        "the surface blend's pull towards P^n (the default) makes the arriving face rebound: +49 % at l0 = 0.005 "
+        "(docs/accuracy.md, 'Wall impacts against pressure-impulse theory')"))),
+])
+def test_wall_impact_impulse_against_pressure_impulse_theory(impact, overrides, monkeypatch):
+    """A column a x 2a driven at 1 m/s into the wall (benchmarks.impact): the impulse on the wall within 10 % of
+    Cooker & Peregrine's, whether the face stands at the wall (flat) or reaches it as a free surface (arrival)."""
+    import benchmarks.impact as bench
+    monkeypatch.setitem(bench.MODELS, "test", (overrides, 0.1))
+    r = bench.impact("test", impact, 0.005)
+    assert r["theory_n_s"] == pytest.approx(bench.pressure_impulse(1.0, 2 * bench.COLUMN, bench.COLUMN) * 0.2)
+    assert abs(r["wall_error"]) < IMPACT_TOLERANCE, f"{impact}: wall impulse {100 * r['wall_error']:+.1f} %"
+    assert abs(r["momentum_error"]) < 0.15, f"{impact}: momentum {100 * r['momentum_error']:+.1f} %"
+
 
 def test_forced_sloshing_runs_and_forces_agree():
     """Sway at resonance: stable, inside the tank, and the wall force matches the momentum balance on average."""
