@@ -19,7 +19,7 @@ The impulse is read from the wall force (numerics' ``output.wall_force``) and fr
 the impact: from t = 0 to 2.5 ms after the face's nominal arrival (gap / U), short against the column's own time
 sqrt(a / g) but long against the steps the impact takes.  NumPy backend.
 
-  python -m benchmarks.impact            # l0 = 0.005, 0.0025 and 0.00125, five model sets: ~8 min on 2 cores
+  python -m benchmarks.impact            # l0 = 0.005, 0.0025 and 0.00125, seven model sets: ~12 min on 2 cores
   python -m benchmarks.impact --quick    # l0 = 0.005 and 0.0025 only: ~1 min
 
 Writes benchmarks/results/impact.json (or impact-quick.json) and prints the markdown table of docs/accuracy.md.
@@ -52,7 +52,9 @@ MODELS = {"defaults": ({}, 0.1),
           "halved step": ({}, 0.05),
           "no surface blend": ({"surface_blend": 0.0}, 0.1),
           "blend towards P_s": ({"surface_blend_target": "surface"}, 0.1),
-          "repulsion eps = 0.2": ({"gradient_repulsion": 0.2}, 0.1)}
+          "repulsion eps = 0.2": ({"gradient_repulsion": 0.2}, 0.1),
+          "divergence at r^n": ({"divergence_positions": "current"}, 0.1),
+          "divergence at r^n, no blend": ({"divergence_positions": "current", "surface_blend": 0.0}, 0.1)}
 
 
 def pressure_impulse(speed: float, height: float, length: float, density: float = DENSITY, terms: int = 4000) -> float:

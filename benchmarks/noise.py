@@ -90,6 +90,7 @@ OPTIONS = {
     "no_blend": {"surface_blend": 0.0},   # the defaults until 2026-12-21 (fifth session)
     "velocity_filter_0.05": {"velocity_filter": 0.05},
     "near_surface_filter_0.05": {"velocity_filter": 0.05, "velocity_filter_scope": "near_surface"},
+    "divergence_current": {"divergence_positions": "current"},   # the PPE source's divergence at r^n (2026-12-24)
 }
 SEEDS = (12345, 1, 2)
 

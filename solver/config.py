@@ -221,6 +221,14 @@ class NumericsConfig:
                                        "the walls at rest (box at rest, l0 = 0.01: wall force -1.0 % with 'body', "
                                        "-0.45 % with 'rest').",
                                        choices=("rest", "body"))
+    divergence_positions: str = _f("predicted", "-", "Where the PPE source's velocity divergence (eq. 7) is taken: "
+                                   "'predicted' (at r* = r^n + dt u*, where every other operator of the step is) or "
+                                   "'current' (at the step's starting positions r^n).  At r* a particle that runs "
+                                   "into a wall or a neighbour has already moved dt u* closer, and the kernel's "
+                                   "slope inflates its divergence: a column driven into a wall at a Courant number "
+                                   "U dt / l0 = 0.1 takes +16 % of the pressure-impulse theory's impulse at "
+                                   "l0 = 0.0025 ('current': +3 %; docs/accuracy.md, 'Wall impacts').",
+                                   choices=("predicted", "current"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
                         "the reference).", choices=("hydrostatic", "plain"))

@@ -326,7 +326,11 @@ class Simulation:
         surf_w = (n_star[nf:] < n.beta * self.n_reference[nf:]) | ~be.fluid_wall_contact(nb)
         keep = ~xp.concatenate([surf_f, surf_w])
         # 4. PPE
-        div = source_divergence(be, nb, u_star, body, body_w, dt, n.wall_divergence, n.divergence_wall_velocity)
+        # numerics.divergence_positions 'current': the divergence on the step's starting positions r^n (a second pair
+        # geometry, from candidates valid for r^n too), so that a particle's run into a wall or a neighbour over the
+        # predictor's dt u* does not inflate it
+        nb_div = nb if n.divergence_positions == "predicted" else be.pairs(self.nbrs.update(self.pos), self.pos)
+        div = source_divergence(be, nb_div, u_star, body, body_w, dt, n.wall_divergence, n.divergence_wall_velocity)
         vectors = be.shifting_vectors(nb) if self.need_vectors else None
         p_surface_all = self.surface_pressure(xp, vectors[1], body, self.rho, l0) if vectors is not None else None
 

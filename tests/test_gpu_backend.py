@@ -319,6 +319,7 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                                    "velocity_filter_scope": "near_surface"}, 100),
                                                         (2, 0.02, {"zero_pressure_fill": 3.0}, 100),
                                                         (2, 0.02, {"divergence_wall_velocity": "body"}, 100),
+                                                        (2, 0.02, {"divergence_positions": "current"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",
                                                                    "surface_blend": 0.0}, 200)])
 def test_whole_case_matches_numpy(dim, spacing, numerics, steps):

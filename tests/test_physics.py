@@ -261,19 +261,25 @@ def test_pressure_impulse_of_a_long_column_is_cooker_and_peregrines():
     assert bench.pressure_impulse(1.0, h, h) == pytest.approx(0.921 * bench.pressure_impulse(1.0, h, 100 * h), rel=1e-3)
 
 
-@pytest.mark.parametrize("impact, overrides", [
-    ("flat", {}),
-    ("arrival", {"surface_blend": 0.0}),
-    pytest.param("arrival", {}, marks=pytest.mark.xfail(strict=True, reason=(
+@pytest.mark.parametrize("impact, overrides, spacing", [
+    ("flat", {}, 0.005),
+    ("arrival", {"surface_blend": 0.0}, 0.005),
+    ("flat", {"divergence_positions": "current"}, 0.0025),
+    pytest.param("flat", {}, 0.0025, marks=pytest.mark.xfail(strict=True, reason=(
+        "the divergence at the predictor's positions inflates the impact: +16 % at l0 = 0.0025 (docs/accuracy.md, "
+        "'Wall impacts against pressure-impulse theory')"))),
+    pytest.param("arrival", {}, 0.005, marks=pytest.mark.xfail(strict=True, reason=(
         "the surface blend's pull towards P^n (the default) makes the arriving face rebound: +49 % at l0 = 0.005 "
         "(docs/accuracy.md, 'Wall impacts against pressure-impulse theory')"))),
 ])
-def test_wall_impact_impulse_against_pressure_impulse_theory(impact, overrides, monkeypatch):
-    """A column a x 2a driven at 1 m/s into the wall (benchmarks.impact): the impulse on the wall within 10 % of
-    Cooker & Peregrine's, whether the face stands at the wall (flat) or reaches it as a free surface (arrival)."""
+def test_wall_impact_impulse_against_pressure_impulse_theory(impact, overrides, spacing, monkeypatch):
+    """A column a x 2a driven at 1 m/s into the wall (benchmarks.impact, dt = 0.1 l0): the impulse on the wall within
+    10 % of Cooker & Peregrine's, whether the face stands at the wall (flat) or reaches it as a free surface
+    (arrival).  Known misses, strict: the defaults' arrival (the blend) and their flat impact at l0 = 0.0025 (the
+    divergence at r*), which numerics.divergence_positions = 'current' meets."""
     import benchmarks.impact as bench
     monkeypatch.setitem(bench.MODELS, "test", (overrides, 0.1))
-    r = bench.impact("test", impact, 0.005)
+    r = bench.impact("test", impact, spacing)
     assert r["theory_n_s"] == pytest.approx(bench.pressure_impulse(1.0, 2 * bench.COLUMN, bench.COLUMN) * 0.2)
     assert abs(r["wall_error"]) < IMPACT_TOLERANCE, f"{impact}: wall impulse {100 * r['wall_error']:+.1f} %"
     assert abs(r["momentum_error"]) < 0.15, f"{impact}: momentum {100 * r['momentum_error']:+.1f} %"
