@@ -31,7 +31,6 @@ import argparse
 import json
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from sweepmps.cli import one_blas_thread
@@ -124,12 +123,11 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="l0 = 0.005 and 0.0025 only")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args(argv)
-    from benchmarks.convergence import source_commit
+    from benchmarks.convergence import run_tasks, source_commit
     commit = source_commit()
     spacings = SPACINGS[:2] if args.quick else SPACINGS
     tasks = sorted(((m, g, s) for m in MODELS for g in GAPS for s in spacings), key=lambda t: t[2])  # finest first
-    with ProcessPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(_one, tasks))
+    rows = run_tasks(tasks, args.jobs, _one)     # each row printed as it comes
     rows.sort(key=lambda r: (list(MODELS).index(r["model"]), list(GAPS).index(r["gap"]), -r["spacing"]))
     text = ("Error of the impulse on the wall against pressure-impulse theory "
             f"({rows[0]['theory_n_s']:.4f} N s on the {rows[0]['width_m']:g} m width), wall force / momentum:\n\n"
