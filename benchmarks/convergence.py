@@ -332,6 +332,17 @@ def run_tasks(tasks, jobs: int, worker=None) -> list:
     return rows
 
 
+def spacing_ladder_args(description: str, spacings, argv=None):
+    """The command line of a benchmark over a ladder of spacings (benchmarks.dam_break, benchmarks.impact): ``--quick``
+    runs the two coarsest only, ``--jobs`` sets the processes.  Returns (the arguments, the spacings to run, the
+    commit the code runs at)."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--quick", action="store_true", help=f"l0 = {spacings[0]:g} and {spacings[1]:g} only")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args(argv)
+    return args, tuple(spacings[:2] if args.quick else spacings), source_commit()
+
+
 def source_commit() -> str:
     """The commit the code runs at, "+modified" where tracked files other than results (benchmarks/results and
     the figures in docs/, which a benchmark writes before a later one reads the commit) differ from it."""

@@ -20,7 +20,6 @@ column against the data, each model and spacing), and prints the markdown table 
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import time
@@ -137,13 +136,8 @@ def figure(rows, path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="l0 = 0.005 and 0.0025 only")
-    ap.add_argument("--jobs", type=int, default=2)
-    args = ap.parse_args(argv)
-    from benchmarks.convergence import source_commit
-    commit = source_commit()
-    spacings = SPACINGS[:2] if args.quick else SPACINGS
+    from benchmarks.convergence import spacing_ladder_args
+    args, spacings, commit = spacing_ladder_args(__doc__.splitlines()[0], SPACINGS, argv)
     tasks = sorted(((m, s) for m in MODELS for s in spacings), key=lambda t: t[1])   # the finest first
     with ProcessPoolExecutor(args.jobs) as pool:
         rows = list(pool.map(_one, tasks))

@@ -27,7 +27,6 @@ Writes benchmarks/results/impact.json (or impact-quick.json) and prints the mark
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import time
@@ -119,13 +118,8 @@ def table(rows) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="l0 = 0.005 and 0.0025 only")
-    ap.add_argument("--jobs", type=int, default=2)
-    args = ap.parse_args(argv)
-    from benchmarks.convergence import run_tasks, source_commit
-    commit = source_commit()
-    spacings = SPACINGS[:2] if args.quick else SPACINGS
+    from benchmarks.convergence import run_tasks, spacing_ladder_args
+    args, spacings, commit = spacing_ladder_args(__doc__.splitlines()[0], SPACINGS, argv)
     tasks = sorted(((m, g, s) for m in MODELS for g in GAPS for s in spacings), key=lambda t: t[2])  # finest first
     rows = run_tasks(tasks, args.jobs, _one)     # each row printed as it comes
     rows.sort(key=lambda r: (list(MODELS).index(r["model"]), list(GAPS).index(r["gap"]), -r["spacing"]))

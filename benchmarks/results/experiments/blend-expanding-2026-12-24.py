@@ -1,5 +1,5 @@
-# (Experiment record, 2026-12-24, seventh session: a prototype, not kept; imported as module patch_blend by
-# forced-step-records-2026-12-24.py.)
+# (Experiment record, 2026-12-24, seventh session: a prototype, not kept; loaded by forced-step-records-2026-12-24.py
+# with PATCHES=blend-expanding-2026-12-24.py.)
 """Prototype: the surface blend's penalty only on rows that are not being compressed (div u* >= 0)."""
 import os
 import solver.simulation as S, solver.surface as SU

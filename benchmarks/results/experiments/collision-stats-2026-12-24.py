@@ -3,17 +3,10 @@
 """Per-step statistics of the collision model in the 2D reference case (1.2 Hz, A = 15 mm): the approaching pairs
 inside its reach (fluid-fluid, of them with an end flagged free surface the step before, and fluid-wall), their
 mean approach per numerics.dt in l0 and distance in l0, and the normal momentum they exchange."""
-import json, os, sys, time
-from sweepmps.cli import one_blas_thread
-os.environ.update(one_blas_thread(os.environ))   # as `sweepmps run`, before NumPy loads
+import json, time
+from reference_case import reference_simulation   # the case and its command line (this folder; before NumPy)
 import numpy as np  # noqa: E402
-from solver import Simulation, config_from_dict, make_backend  # noqa: E402
-l0 = float(sys.argv[1]); seed = int(sys.argv[2]); t_end = float(sys.argv[3]); out = sys.argv[4]
-extra = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
-cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
-                        "numerics": {"dimension": 2, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end, "seed": seed, **extra},
-                        "output": {"interval": 0.005}})
-sim = Simulation(cfg, make_backend("numpy"))
+sim, l0, seed, t_end, out, extra, _ = reference_simulation()
 orig = sim.stabiliser
 rows = []
 state = {}

@@ -2,18 +2,11 @@
 # from the repository root; about 15 min on one core.)  The reference case per step (NumPy) from t = 2.6 s: the largest
 # jump of the 5-ms mean wall force over the mean of the 30 ms before it (above 250 N) is kept as 24 steps before and
 # 24 after (fluid states: OUT.npy); OUT.json holds every step's force and the wall particles' positions.
-import json, os, sys, time, collections
-from sweepmps.cli import one_blas_thread
-os.environ.update(one_blas_thread(os.environ))
+import json, time, collections
+from reference_case import reference_simulation   # the case and its command line (this folder; before NumPy)
 import numpy as np
-from solver import Simulation, config_from_dict, make_backend
-l0 = float(sys.argv[1]); seed = int(sys.argv[2]); t_end = float(sys.argv[3]); out = sys.argv[4]
-extra = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
-t_watch = float(sys.argv[6]) if len(sys.argv) > 6 else 2.6
-cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
-                        "numerics": {"dimension": 2, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end, "seed": seed, **extra},
-                        "output": {"interval": 0.005}})
-sim = Simulation(cfg, make_backend("numpy"))
+sim, l0, seed, t_end, out, extra, rest = reference_simulation()
+t_watch = float(rest[0]) if rest else 2.6
 nf, nw = sim.nf, sim.nw
 dt0 = 0.1 * l0
 ring = collections.deque(maxlen=int(round(0.006 / dt0)))

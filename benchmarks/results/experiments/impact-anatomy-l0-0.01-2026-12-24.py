@@ -3,17 +3,10 @@
 # from its mean over the 50 ms before, the last 12 steps' fluid states are kept (OUT.npy); OUT.json holds the per-step force.
 # The particle histories of docs/accuracy.md, "Wall impacts against pressure-impulse theory", read the dumps at
 # t = 5.239 and 5.703 s.
-import json, os, sys, time, collections
-from sweepmps.cli import one_blas_thread
-os.environ.update(one_blas_thread(os.environ))
+import json, sys, time, collections
+from reference_case import reference_simulation   # the case and its command line (this folder; before NumPy)
 import numpy as np
-from solver import Simulation, config_from_dict, make_backend
-l0 = float(sys.argv[1]); seed = int(sys.argv[2]); t_end = float(sys.argv[3]); out = sys.argv[4]
-extra = json.loads(sys.argv[5]) if len(sys.argv) > 5 else {}
-cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
-                        "numerics": {"dimension": 2, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end, "seed": seed, **extra},
-                        "output": {"interval": 0.005}})
-sim = Simulation(cfg, make_backend("numpy"))
+sim, l0, seed, t_end, out, extra, _ = reference_simulation()
 nf = sim.nf
 buf = collections.deque(maxlen=12)
 rows, dumps = [], []
