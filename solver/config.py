@@ -225,9 +225,8 @@ class NumericsConfig:
                                    "'predicted' (at r* = r^n + dt u*, where every other operator of the step is) or "
                                    "'current' (at the step's starting positions r^n).  At r* a particle that runs "
                                    "into a wall or a neighbour has already moved dt u* closer, and the kernel's "
-                                   "slope inflates its divergence: a column driven into a wall at a Courant number "
-                                   "U dt / l0 = 0.1 takes +16 % of the pressure-impulse theory's impulse at "
-                                   "l0 = 0.0025 ('current': +3 %; docs/accuracy.md, 'Wall impacts').",
+                                   "slope inflates its divergence, and an impact's impulse with it, faster than the "
+                                   "speed (benchmarks.impact; docs/accuracy.md, 'Wall impacts').",
                                    choices=("predicted", "current"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
