@@ -349,11 +349,13 @@ SWEEP_SAMPLING = 0.005                                          # [s] the noise'
 # numerics keys whose value a sweep row records, with the value a run's config meant where it lacks the key (the
 # key did not exist yet), and their labels in the figure and the table where the runs differ in them
 SWEEP_SETTINGS = {"divergence_wall_velocity": "rest", "courant_max": 0.5, "adaptive_dt": False,
-                  "collision_distance": 0.5, "restitution": 0.2, "density_relaxation_time": 0.0, "surface_blend": 0.0}
+                  "collision_distance": 0.5, "restitution": 0.2, "density_relaxation_time": 0.0, "surface_blend": 0.0,
+                  "shifting_coefficient": 0.1, "gamma": 0.01, "divergence_positions": "predicted"}
 SWEEP_SETTING_LABELS = {"divergence_wall_velocity": "walls", "courant_max": "Courant max", "adaptive_dt": "adaptive",
                         "collision_distance": "collision [l0]", "restitution": "restitution",
                         "density_relaxation_time": "tau [s]",
-                        "surface_blend": "blend"}
+                        "surface_blend": "blend", "shifting_coefficient": "shifting A", "gamma": "gamma",
+                        "divergence_positions": "divergence at"}
 
 
 def sweep_row(folder, frequency=1.2, t_from=2.0, t_to=7.5) -> dict:
