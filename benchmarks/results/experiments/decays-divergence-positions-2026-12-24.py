@@ -1,6 +1,8 @@
 # (Experiment record, 2026-12-24, seventh session: run as  python decays-divergence-positions-2026-12-24.py OUT.json L0[,L0...]
-# from the repository root.)  Free decays (benchmarks.convergence.decay: tilt 0.05 rad, 8 s, dt = 0.1 l0) of seeds
-# 12345 / 1 / 2 with the defaults and with numerics.divergence_positions = "current".
+# ['[{numerics overrides}, ...]'] from the repository root.)  Free decays (benchmarks.convergence.decay: tilt 0.05 rad,
+# 8 s, dt = 0.1 l0) of seeds 12345 / 1 / 2 for each set of overrides (default: the defaults and
+# numerics.divergence_positions = "current"; the shifting rows of the JSON: '[{"shifting_coefficient": 0.2},
+# {"shifting_coefficient": 0.2, "gamma": 0.02}]' at l0 = 0.01).
 import json, os, sys
 from sweepmps.cli import one_blas_thread
 os.environ.update(one_blas_thread(os.environ))
@@ -20,7 +22,8 @@ def one(task):
     return dict(spacing=spacing, seed=seed, option=opt, f1_error=r["f1_error"], damping_ratio=r["damping_ratio"], wall_s=r["wall_s"], error=r["error"])
 if __name__ == "__main__":
     spacings = [float(x) for x in sys.argv[2].split(",")]
-    tasks = [(sp, s, o) for sp in spacings for s in (12345, 1, 2) for o in ({}, {"divergence_positions": "current"})]
+    options = json.loads(sys.argv[3]) if len(sys.argv) > 3 else [{}, {"divergence_positions": "current"}]
+    tasks = [(sp, s, o) for sp in spacings for s in (12345, 1, 2) for o in options]
     with ProcessPoolExecutor(2) as pool:
         rows = list(pool.map(one, tasks))
     json.dump(rows, open(sys.argv[1], "w"), indent=1)
