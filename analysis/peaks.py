@@ -400,7 +400,8 @@ def impact_impulses(time, residual, frequency, *, half_width=0.01, t_start=0.0, 
     """The largest impact of each half period of the excitation in a force residual (the force less its low-pass,
     signed so that positive is along the low-pass: ``(f - low) * sign(low)``), and the impulse it carries.
 
-    For each half period [k/(2f), (k+1)/(2f)) wholly inside [t_start, t_end]: the largest sample of ``residual``
+    For each half period (k/(2f), (k+1)/(2f)] wholly inside [t_start, t_end] (closed at its end: an interval mean is
+    stamped with the time its interval ends): the largest sample of ``residual``
     [N] (``peaks``), and the residual's integral over +-``half_width`` s about that sample, ``impulses`` [N s]
     (the samples are interval means, so their sum times the interval is the exact integral).  An impact that a
     liquid delivers in less than one sampling interval puts impulse / interval into one sample, whatever its

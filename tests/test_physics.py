@@ -248,6 +248,7 @@ def test_dam_break_surge_front():
 DAM_BREAK_TOLERANCE = 0.10
 
 IMPACT_TOLERANCE = 0.10    # the wall's impulse against pressure-impulse theory, l0 = 0.005 (docs/accuracy.md)
+IMPACT_MOMENTUM_TOLERANCE = 0.15   # the liquid's momentum change over the impact (flat, l0 = 0.005: +12.2 %, the wall force +4.8 %; their difference not measured apart)
 
 
 def test_pressure_impulse_of_a_long_column_is_cooker_and_peregrines():
@@ -282,7 +283,7 @@ def test_wall_impact_impulse_against_pressure_impulse_theory(impact, overrides, 
     r = bench.impact("test", impact, spacing)
     assert r["theory_n_s"] == pytest.approx(bench.pressure_impulse(1.0, 2 * bench.COLUMN, bench.COLUMN) * 0.2)
     assert abs(r["wall_error"]) < IMPACT_TOLERANCE, f"{impact}: wall impulse {100 * r['wall_error']:+.1f} %"
-    assert abs(r["momentum_error"]) < 0.15, f"{impact}: momentum {100 * r['momentum_error']:+.1f} %"
+    assert abs(r["momentum_error"]) < IMPACT_MOMENTUM_TOLERANCE, f"{impact}: momentum {100 * r['momentum_error']:+.1f} %"
 
 
 def test_forced_sloshing_runs_and_forces_agree():
