@@ -92,8 +92,8 @@ class EnergyLedger:
             self._cur["hard_wall"] = 0.5 * m * float(np.sum(vel[:nf] ** 2 - v0 ** 2))
             return pos, vel, penetration
 
-        def visc(nb, vel, nu):
-            acc, on_wall = viscous(nb, vel, nu)
+        def visc(nb, vel, nu, *filter_args):
+            acc, on_wall = viscous(nb, vel, nu, *filter_args)
             self._cur["viscous_rate"] = m * float(np.sum(vel[:nf] * acc[:nf]))
             return acc, on_wall
 
@@ -101,9 +101,11 @@ class EnergyLedger:
             t, u0 = sim.t, sim.vel[:nf].copy()
             self._cur.clear()
             out = step()
-            missing = {"collision_ff_surface", "shifting", "hard_wall", *(("viscous_rate",) if sim.nu > 0 else ())} - self._cur.keys()
+            missing = {"collision_ff_surface", "shifting", "hard_wall", *(("viscous_rate",) if sim.nu > 0 or sim.nu_filter > 0 else ())} - self._cur.keys()
             if missing:
                 raise RuntimeError(f"energy ledger: the step at t = {t:.4f} s did not pass {sorted(missing)}")
+            if not sim.settled:      # the settling phase before t = 0 (its clock starts at 0 too): not in the ledger
+                return out
             dt, u1 = float(out["dt"]), sim.vel[:nf]
             sway = sim.body_acceleration(t) - np.array([0.0] * (sim.dim - 1) + [-sim.g])   # -a_tank
             energy = 0.5 * m * float(np.sum(u1 ** 2)) + m * sim.g * float(np.sum(sim.pos[:nf, -1]))
