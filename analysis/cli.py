@@ -74,6 +74,9 @@ def theory_main(args) -> int:
         print(f"  mode {k}: {f:8.4f} Hz  ({'antisymmetric, excited by sway' if a else 'symmetric, not excited'})")
     print(f"liquid mass {modes.exact_liquid_mass:.2f} kg; frozen (high-frequency) mass {modes.frozen_mass:.2f} kg; "
           f"first mode's effective mass {modes.effective_mass[modes.antisymmetric][0]:.2f} kg")
+    walls = "the wetted wall and the end walls" if first.numerics.dimension == 3 else "the wetted wall (2D section)"
+    print(f"first sway mode's damping ratio from the laminar boundary layers on {walls}, viscosity "
+          f"{first.fluid.viscosity:g} m^2/s: {100 * theory.boundary_layer_damping_ratio:.3f} %")
     rolls = any("roll_amplitude" in row for row in cases)
 
     def amp(v, covered=True):

@@ -92,6 +92,19 @@ I_y = I_y^0 + z_c |Omega|, with Omega_0 the potential for the centre at the orig
 frame the lateral force adds the weight's component: F'_y = F_y - M g theta (to first order).
 Limit omega -> 0: F_y -> 0 (a slowly tilted tank holds its liquid in hydrostatic rest).
 
+Viscous damping of the laminar boundary layers
+----------------------------------------------
+A mode's potential Phi = psi_n sin(omega_n t) slips along the wall; viscosity brings the slip to rest in a
+Stokes layer of thickness sqrt(2 nu / omega_n), where it dissipates, time-averaged, rho/2 sqrt(nu omega_n / 2)
+|grad psi_n|^2 per unit wall area (Lamb, Hydrodynamics, art. 345; d psi/dn = 0 there, so |grad psi| is the slip).
+The mode's energy is rho/2 int_Omega |grad psi_n|^2 dA = rho/2 lambda_n per unit length, so its damping ratio is
+
+    zeta_n = 1/2 sqrt(nu / (2 omega_n)) [ int_W |grad psi_n|^2 ds / lambda_n + 2 / L ],
+
+the 2 / L from the two flat end walls of a 3D tank of length L out of the plane (there the whole in-plane
+velocity slips); a 2D section has no end walls.  The irrotational bulk's dissipation (of order nu k^2 / omega,
+1e-5 here) and the contact line are left out.
+
 Checks (tests/test_linear.py): half-full circle lambda_1 R = 1.3557 (f_1 = 1.197 Hz at
 R = 0.235 m), a rectangle against omega^2 = g k tanh(k h), k = n pi / L.
 """
@@ -109,7 +122,7 @@ import scipy.sparse.linalg
 from solver.scenes import SCENES, CircularSegment, RectangularSection
 
 __all__ = ["TankParams", "Modes", "tank_params", "solve_modes", "natural_frequencies", "force_amplitude",
-           "roll_force_amplitude", "rectangular_frequencies", "HALF_FULL_CIRCLE_LAMBDA_R"]
+           "roll_force_amplitude", "boundary_layer_damping", "rectangular_frequencies", "HALF_FULL_CIRCLE_LAMBDA_R"]
 
 HALF_FULL_CIRCLE_LAMBDA_R = 1.3557   # omega_1^2 R / g of the half-full circle (literature value)
 DEFAULT_RESOLUTION = 24
@@ -191,6 +204,7 @@ class Modes:
     roll_coupling: np.ndarray = None      # a_n^0 = int_Gamma Omega_0 psi_n ds (roll about the origin)
     roll_momentum: float = 0.0            # I_y^0 = int_Omega d Omega_0 / dy dA [m^3] (roll about the origin)
     area: float = 0.0                     # |Omega_h| [m^2] (mesh)
+    wall_slip: np.ndarray = None          # int_W |grad psi_n|^2 ds [1/m^2] (M_s-orthonormal psi_n; the wetted wall)
     centroid_z: float = 0.0               # z_G of the rest liquid [m] (mesh)
 
     @property
@@ -328,9 +342,32 @@ def _solve_cached(p: TankParams, resolution: int) -> Modes:
     omega0[1:] = scipy.sparse.linalg.splu(K[1:, 1:].tocsc()).solve(br[1:])
     a0 = vec.T @ (MSS @ omega0[S])
     i0 = float(np.asarray(bw) @ omega0)
+    # the modes on every dof (the condensed interior: psi_I = -K_II^-1 K_IS psi_S), and their slip on the wetted wall
+    psi = np.zeros((basis.N, vec.shape[1]))
+    psi[S], psi[I] = vec, -X @ vec
+    slip = _wall_slip(basis, mesh, bf[~on_surface], psi)
     omega = np.sqrt(lam * p.gravity)
     return Modes(p, omega, m_n, anti, p.density * L * mesh_area, p.density * L * area, frozen, resolution, basis.N,
-                 surface_coupling=c, roll_coupling=a0, roll_momentum=i0, area=mesh_area, centroid_z=centroid_z)
+                 surface_coupling=c, roll_coupling=a0, roll_momentum=i0, area=mesh_area, centroid_z=centroid_z,
+                 wall_slip=slip)
+
+
+def _wall_slip(basis, mesh, facets, psi) -> np.ndarray:
+    """int_W (d psi / ds)^2 ds over the wall facets, per column of ``psi`` (P2 dof values): on each curved facet psi and
+    the position are quadratic in the facet's parameter t (its two vertices and the midpoint dof), so
+    int (d psi/dt)^2 / |dx/dt| dt by Gauss quadrature.  The tangential derivative is the slip (d psi/dn = 0 on W).
+    (Written out rather than through a FacetBasis: its inverse isoparametric map fails to converge at corners.)"""
+    v0, v1 = mesh.facets[:, facets]
+    d0, d1 = basis.nodal_dofs[0, v0], basis.nodal_dofs[0, v1]
+    dm = basis.facet_dofs[0, facets]
+    t, w = np.polynomial.legendre.leggauss(5)
+    t, w = 0.5 * (t + 1.0), 0.5 * w
+    l0, lm, l1 = 4 * t - 3, 4 - 8 * t, 4 * t - 1            # d/dt of the quadratic Lagrange basis at t = 0, 1/2, 1
+    x = basis.doflocs
+    dxdt = x[:, d0, None] * l0 + x[:, dm, None] * lm + x[:, d1, None] * l1          # (2, facets, points)
+    speed = np.sqrt((dxdt ** 2).sum(axis=0))
+    dpdt = psi[d0][:, None, :] * l0[None, :, None] + psi[dm][:, None, :] * lm[None, :, None] + psi[d1][:, None, :] * l1[None, :, None]
+    return np.einsum("fpm,fp,p->m", dpdt ** 2, 1.0 / speed, w)
 
 
 def solve_modes(cfg_or_params, resolution: int = DEFAULT_RESOLUTION) -> Modes:
@@ -347,6 +384,21 @@ def natural_frequencies(cfg_or_params, n_modes: int = 4, *, antisymmetric_only: 
     m = solve_modes(cfg_or_params, resolution)
     f = m.frequency_hz[m.antisymmetric] if antisymmetric_only else m.frequency_hz
     return np.asarray(f[:n_modes], float)
+
+
+def boundary_layer_damping(cfg_or_params, viscosity: float = 1.0e-6, *, n_modes: int = 1, end_walls: bool = False,
+                           resolution: int = DEFAULT_RESOLUTION) -> np.ndarray:
+    """Damping ratios [-] of the lowest ``n_modes`` antisymmetric (sway) modes from the laminar Stokes layers on the
+    wetted wall (see the module docstring): what the liquid's ``viscosity`` [m^2/s] alone gives.  ``end_walls``: add the
+    two flat end walls of a 3D tank (its length out of the plane); False for a 2D section."""
+    if not viscosity >= 0:
+        raise ValueError(f"viscosity: must be >= 0, got {viscosity!r}")
+    m = solve_modes(cfg_or_params, resolution)
+    lam = (m.omega ** 2 / m.params.gravity)[m.antisymmetric][:n_modes]
+    slip = m.wall_slip[m.antisymmetric][:n_modes]
+    w = m.omega[m.antisymmetric][:n_modes]
+    ends = 2.0 / m.params.out_of_plane if end_walls else 0.0
+    return 0.5 * np.sqrt(viscosity / (2.0 * w)) * (slip / lam + ends)
 
 
 def force_amplitude(params, frequency, amplitude, *, damping_ratio: float = 0.0,

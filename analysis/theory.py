@@ -9,7 +9,9 @@ amplitude (:func:`analysis.linear.force_amplitude`; None at a resonance, and whe
 translation is not a sway or the motion comes from a file), and a rolling case also the
 roll's lateral force, in the inertial and the tank frame
 (:func:`analysis.linear.roll_force_amplitude`).  Sway and roll forces superpose with their
-phases; pitch and yaw are not covered (3D).
+phases; pitch and yaw are not covered (3D).  The first sway mode's damping ratio from the laminar
+boundary layers (:func:`analysis.linear.boundary_layer_damping`, the first case's viscosity; with the
+end walls where the case is 3D) is what the liquid's viscosity alone gives, the floor of a free decay's.
 """
 
 from __future__ import annotations
@@ -36,10 +38,13 @@ class JobTheory:
                                       # or not a sway)[, roll_frequency, roll_amplitude, linear_roll_force_*_n]}
     section_modes: object             # analysis.linear.Modes of the first case's tank
     resolution: int
+    boundary_layer_damping_ratio: float = None   # the first sway mode's, the first case's tank and viscosity [-]
 
     def to_dict(self) -> dict:
-        """What ``sweepmps theory --json`` prints: ``natural_frequencies_hz`` and ``cases``."""
-        return {"natural_frequencies_hz": list(self.natural_frequencies_hz), "cases": [dict(c) for c in self.cases]}
+        """What ``sweepmps theory --json`` prints: ``natural_frequencies_hz``, ``boundary_layer_damping_ratio``
+        and ``cases``."""
+        return {"natural_frequencies_hz": list(self.natural_frequencies_hz),
+                "boundary_layer_damping_ratio": self.boundary_layer_damping_ratio, "cases": [dict(c) for c in self.cases]}
 
 
 def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> JobTheory:
@@ -49,7 +54,8 @@ def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> Jo
     A job the theory cannot treat (no case, a tank shape or fill it does not cover)
     raises :class:`sweepfiles.jobfile.JobError` with a one-line message.
     """
-    from .linear import DEFAULT_RESOLUTION, force_amplitude, natural_frequencies, roll_force_amplitude, solve_modes
+    from .linear import (DEFAULT_RESOLUTION, boundary_layer_damping, force_amplitude, natural_frequencies,
+                         roll_force_amplitude, solve_modes)
 
     res = resolution or DEFAULT_RESOLUTION
     if not job.cases:
@@ -58,6 +64,8 @@ def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> Jo
     try:
         freqs = natural_frequencies(first, modes, resolution=res)
         section = solve_modes(first, res)
+        zeta = float(boundary_layer_damping(first, first.fluid.viscosity, end_walls=first.numerics.dimension == 3,
+                                            resolution=res)[0])
     except JobError:
         raise
     except ValueError as exc:
@@ -81,4 +89,4 @@ def job_theory(job: Job, *, modes: int = 4, resolution: int | None = None) -> Jo
         except ValueError as exc:
             raise JobError(f"case {c.case_id}: {exc}") from None
         cases.append(row)
-    return JobTheory(job, [float(f) for f in freqs], cases, section, res)
+    return JobTheory(job, [float(f) for f in freqs], cases, section, res, zeta)

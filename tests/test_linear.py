@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis.linear import (HALF_FULL_CIRCLE_LAMBDA_R, TankParams, force_amplitude, force_frequency_sensitivity,
+from analysis.linear import (HALF_FULL_CIRCLE_LAMBDA_R, TankParams, boundary_layer_damping, force_amplitude,
+                             force_frequency_sensitivity,
                              natural_frequencies,
                              rectangular_frequencies, roll_force_amplitude, solve_modes, tank_params)
 
@@ -34,6 +35,35 @@ def test_rectangle_against_formula(fill):
     f = natural_frequencies(p, 4)
     exact = rectangular_frequencies(0.6, fill * 0.4, 9.81, 4)
     assert np.all(np.abs(f / exact - 1) < 5e-3)
+
+
+@pytest.mark.parametrize("fill", [0.3, 0.5, 0.7])
+def test_boundary_layer_damping_of_a_rectangle_against_its_integrals(fill):
+    """The first sway mode of a box, psi = cos(k (y + a/2)) cosh(k (z + h)), k = pi / a: its slip integrated over
+    the bottom and the side walls against its energy integral, in closed form, gives zeta = 1/2 sqrt(nu / 2 omega)
+    4 k [a/2 + sinh(2 k h) / 2k - h] / (a sinh(2 k h)); it grows as sqrt(nu), and the end walls of a 3D tank of
+    width W add 1/2 sqrt(nu / 2 omega) 2 / W."""
+    a, nu = 0.6, 1.0e-6
+    h = fill * 0.4
+    p = TankParams(shape="box", length=a, height=0.4, width=0.2, fill=fill)
+    k = math.pi / a
+    w = math.sqrt(9.81 * k * math.tanh(k * h))
+    exact = 0.5 * math.sqrt(nu / (2 * w)) * 4 * k * (a / 2 + math.sinh(2 * k * h) / (2 * k) - h) / (a * math.sinh(2 * k * h))
+    zeta = boundary_layer_damping(p, nu)[0]
+    assert zeta == pytest.approx(exact, rel=1e-3)
+    assert boundary_layer_damping(p, 4 * nu)[0] == pytest.approx(2 * zeta, rel=1e-12)
+    ends = boundary_layer_damping(p, nu, end_walls=True)[0] - zeta
+    assert ends == pytest.approx(0.5 * math.sqrt(nu / (2 * w)) * 2 / 0.2, rel=1e-3)
+
+
+def test_boundary_layer_damping_of_the_cylinder_converges_with_the_mesh():
+    """The half-full cylinder's first sway mode: the wall slip's integral settles with the finite-element mesh
+    (12 / 24 / 48 cells a side within 0.2 % of one another) at zeta = 0.060 % for water in the 2D section."""
+    z = [boundary_layer_damping(CYL, 1.0e-6, resolution=n)[0] for n in (12, 24, 48)]
+    assert abs(z[0] / z[2] - 1) < 2e-3 and abs(z[1] / z[2] - 1) < 2e-3
+    assert z[2] == pytest.approx(6.0e-4, rel=0.01)
+    with pytest.raises(ValueError, match="viscosity"):
+        boundary_layer_damping(CYL, -1.0)
 
 
 def test_mass_identity_and_first_mode_mass():
