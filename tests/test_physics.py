@@ -209,6 +209,25 @@ def test_free_decay_box_first_mode():
     assert damping.mean() < 0.03, f"damping ratios {np.round(100 * damping, 2)} %"
 
 
+def test_free_decay_loses_energy():
+    """A liquid left to slosh in a tank at rest cannot gain energy: over 8 s of the half-full cylinder's free decay
+    (l0 = 0.01, dt = 0.1 l0, seed 2) the centre of mass's swing over the last three periods is smaller than over the
+    first three.  Viscosity alone would take 3 % in that time (zeta = 0.060 %, analysis.linear.boundary_layer_damping);
+    the defaults read 0.79 of the start.  With the same start the halved step (dt = 0.05 l0) read 1.12 and the
+    shifting and density term at twice the rate (A = 0.2, gamma = 0.02) 1.11: they gain energy
+    (benchmarks/results/experiments/decay-amplitudes-2026-12-24.json; docs/accuracy.md, eighth session)."""
+    from analysis.linear import natural_frequencies
+    f1 = float(natural_frequencies({"tank": CYLINDER}, 1, antisymmetric_only=True)[0])
+    centre = []
+    _, a = run_case(CYLINDER, excitation={"initial_tilt": 0.05},
+                    numerics={"spacing": 0.01, "dt": 1e-3, "t_end": 8.0, "seed": 2},
+                    on_sample=lambda sim, s: centre.append(float(sim.pos[:, 0].mean())))
+    y, t = np.array(centre), a["time"][1:]
+    swing = [np.ptp(y[(t >= n / f1) & (t < (n + 1) / f1)]) for n in range(int(8.0 * f1))]
+    ratio = np.mean(swing[-3:]) / np.mean(swing[:3])
+    assert ratio < 1.0, f"the swing grew to {ratio:.2f} of the start: {np.round(1e3 * np.array(swing), 2)} mm"
+
+
 def _martin_moyce():
     from analysis.reference import martin_moyce
     data = martin_moyce()
