@@ -2,11 +2,15 @@
 benchmarks.convergence.decay (half-full 2D cylinder, tilt 0.05 rad, 8 s) for the cases below, with the
 centre of mass's peak-to-peak [mm] over each linear period 1/f1: a decay whose amplitude grows over the run
 gains energy, which a fitted negative zeta only hints at.  Rows: (l0, seed, dt / l0, numerics overrides).
-usage (repository root): python decay-amplitudes-2026-12-24.py OUT.json"""
+usage (repository root): python decay-amplitudes-2026-12-24.py OUT.json [defaults-0.01]
+(defaults-0.01: only the defaults at l0 = 0.01, three seeds; PATCHES="file.py ..." loads prototypes from this folder
+first, e.g. PATCHES=shift-velocity-taylor-2026-12-24.py)"""
 import json, os, sys
 from pathlib import Path
 from concurrent.futures import ProcessPoolExecutor
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference_case import load_patches
 from sweepmps.cli import one_blas_thread
 os.environ.update(one_blas_thread(os.environ))
 import numpy as np
@@ -16,7 +20,13 @@ CASES = [(0.02, s, k, o) for s in (12345, 1, 2) for k, o in ((0.1, {}), (0.05, {
         [(0.01, s, k, o) for s in (12345, 1, 2) for k, o in ((0.1, {}), (0.05, {}), (0.1, SG))]
 
 
+_PATCHED = []
+
+
 def one(case):
+    if not _PATCHED:              # once per worker process
+        load_patches(os.environ.get("PATCHES", ""))
+        _PATCHED.append(True)
     spacing, seed, k, opt = case
     os.environ["SWEEPMPS_BENCH_DT_PER_SPACING"] = repr(k)
     import benchmarks.convergence as conv
@@ -42,8 +52,9 @@ def one(case):
 
 
 if __name__ == "__main__":
-    rows = list(ProcessPoolExecutor(2).map(one, CASES))
-    json.dump({"benchmark": "decay-amplitudes", "date": "2026-12-24", "rows": rows}, open(sys.argv[1], "w"), indent=1)
+    cases = [c for c in CASES if c[0] == 0.01 and c[2] == 0.1 and not c[3]] if sys.argv[2:] == ["defaults-0.01"] else CASES
+    rows = list(ProcessPoolExecutor(2).map(one, cases))
+    json.dump({"benchmark": "decay-amplitudes", "date": "2026-12-24", "patches": os.environ.get("PATCHES", ""), "rows": rows}, open(sys.argv[1], "w"), indent=1)
     for r in rows:
         print(r["spacing"], r["seed"], r["dt_per_spacing"], r["option"], "f1 %+.2f %% zeta %+.2f %%" % (100 * r["f1_error"], 100 * r["damping_ratio"]),
               "last/first %.2f" % r["last_over_first"], " ".join("%.2f" % v for v in r["peak_to_peak_mm"]))
