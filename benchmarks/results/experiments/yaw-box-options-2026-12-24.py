@@ -3,7 +3,8 @@ tests/test_motion.py::test_steady_rotation_about_a_vertical_axis_gives_the_parab
 omega = 5 rad/s, 5 s, the mean over 1-5 s) for seeds and numerics overrides, with the test's three probes and
 five more: the rise at r1 = 0.08 m along +x, -x, +y, -y and at r = 0.04 m along +y, to see how much of the test's
 error is the probes' particle-scale scatter.  usage (from the repository root):
-  python yaw-box-options-2026-12-24.py OUT.json SEED[,SEED...] '[{numerics overrides}, ...]'"""
+  python yaw-box-options-2026-12-24.py OUT.json SEED[,SEED...] '[{numerics overrides}, ...]' [L0[,L0...]]
+(L0: the spacings, default 0.02; dt = 0.1 l0 at each, as the test's 2e-3 s at 0.02)"""
 import json, os, sys, tempfile
 from pathlib import Path
 from concurrent.futures import ProcessPoolExecutor
@@ -18,7 +19,7 @@ RADII = [0.0, R1, R1, R1, R1, 0.04]
 
 
 def one(task):
-    seed, opt = task
+    seed, opt, l0 = task
     from solver import Simulation, config_from_dict, make_backend, run
     f = os.path.join(tempfile.mkdtemp(), "yaw.csv")
     with open(f, "w") as fh:
@@ -26,7 +27,7 @@ def one(task):
             fh.write(f"{round(t, 3)},0,0,0,0,0,{W * t}\n")
     cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * A, "width": 2 * A, "height": 0.2, "fill": 0.5},
                             "excitation": {"motion": "file", "motion_file": f},
-                            "numerics": {"dimension": 3, "spacing": 0.02, "dt": 2e-3, "t_end": T_END, "seed": seed, **opt},
+                            "numerics": {"dimension": 3, "spacing": l0, "dt": 0.1 * l0, "t_end": T_END, "seed": seed, **opt},
                             "output": {"interval": 0.01, "probes": PROBES}})
     sim = Simulation(cfg, make_backend("numpy"))
     s = run(sim).arrays()
@@ -35,7 +36,7 @@ def one(task):
     z_c = H0 - W * W * (2 * A * A / 3) / (2 * G)
     probe_z = sim.particles.positions[np.asarray(sim.probe_index)[0]][:, -1].mean()
     errs = [(p[k] - p[0]) / rise[k] - 1 for k in range(1, len(PROBES))]
-    return dict(seed=seed, option=opt, centre_error=p[0] / (1000.0 * G * (z_c - probe_z)) - 1,
+    return dict(spacing=l0, seed=seed, option=opt, n_fluid=sim.nf, centre_error=p[0] / (1000.0 * G * (z_c - probe_z)) - 1,
                 rise_errors=dict(zip(["+y", "+x", "-x", "-y", "+y r=0.04"], errs)),
                 rise_error_mean_r1=float(np.mean(errs[:4])))
 
@@ -43,9 +44,10 @@ def one(task):
 if __name__ == "__main__":
     seeds = [int(s) for s in sys.argv[2].split(",")]
     options = json.loads(sys.argv[3])
-    rows = list(ProcessPoolExecutor(2).map(one, [(s, o) for o in options for s in seeds]))
+    spacings = [float(x) for x in sys.argv[4].split(",")] if len(sys.argv) > 4 else [0.02]
+    rows = list(ProcessPoolExecutor(2).map(one, [(s, o, l0) for l0 in spacings for o in options for s in seeds]))
     json.dump(rows, open(sys.argv[1], "w"), indent=1, default=float)
     for r in rows:
-        print(r["seed"], r["option"], "centre %+.2f %%" % (100 * r["centre_error"]),
+        print(r["spacing"], r["n_fluid"], r["seed"], r["option"], "centre %+.2f %%" % (100 * r["centre_error"]),
               " ".join("%s %+.1f %%" % (k, 100 * v) for k, v in r["rise_errors"].items()),
               "mean r1 %+.1f %%" % (100 * r["rise_error_mean_r1"]))
