@@ -31,3 +31,24 @@ def reference_simulation(argv=None):
                                          **extra},
                             "output": {"interval": 0.005}})
     return Simulation(cfg, make_backend("numpy")), l0, seed, t_end, out, extra, a[5:]
+
+
+def yawing_box_config(spacing, seed, probes, t_end=5.0, omega=5.0, half_width=0.1, extra=None):
+    """(Eighth session.)  The configuration of tests/test_motion.py's yawing box (a square box 2 a wide, half of its
+    0.2 m filled, 3D, yawing at omega [rad/s] from rest, dt = 0.1 l0) at ``spacing``, with ``probes`` [m]; the motion
+    file goes to a temporary folder."""
+    import tempfile
+
+    import numpy as np
+
+    from solver import config_from_dict
+    f = os.path.join(tempfile.mkdtemp(), "yaw.csv")
+    with open(f, "w") as fh:
+        for t in np.arange(0, t_end + 0.5, 0.05):      # the test's rows, digit for digit
+            fh.write(f"{round(t, 3)},0,0,0,0,0,{omega * t}\n")
+    return config_from_dict({"tank": {"shape": "box", "length": 2 * half_width, "width": 2 * half_width, "height": 0.2,
+                                      "fill": 0.5},
+                             "excitation": {"motion": "file", "motion_file": f},
+                             "numerics": {"dimension": 3, "spacing": spacing, "dt": 0.1 * spacing, "t_end": t_end,
+                                          "seed": seed, **(extra or {})},
+                             "output": {"interval": 0.01, "probes": probes}})

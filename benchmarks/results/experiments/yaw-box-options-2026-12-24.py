@@ -5,10 +5,11 @@ five more: the rise at r1 = 0.08 m along +x, -x, +y, -y and at r = 0.04 m along 
 error is the probes' particle-scale scatter.  usage (from the repository root):
   python yaw-box-options-2026-12-24.py OUT.json SEED[,SEED...] '[{numerics overrides}, ...]' [L0[,L0...]]
 (L0: the spacings, default 0.02; dt = 0.1 l0 at each, as the test's 2e-3 s at 0.02)"""
-import json, os, sys, tempfile
+import json, os, sys
 from pathlib import Path
 from concurrent.futures import ProcessPoolExecutor
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from sweepmps.cli import one_blas_thread
 os.environ.update(one_blas_thread(os.environ))
 import numpy as np
@@ -20,15 +21,9 @@ RADII = [0.0, R1, R1, R1, R1, 0.04]
 
 def one(task):
     seed, opt, l0 = task
-    from solver import Simulation, config_from_dict, make_backend, run
-    f = os.path.join(tempfile.mkdtemp(), "yaw.csv")
-    with open(f, "w") as fh:
-        for t in np.arange(0, T_END + 0.5, 0.05):
-            fh.write(f"{round(t, 3)},0,0,0,0,0,{W * t}\n")
-    cfg = config_from_dict({"tank": {"shape": "box", "length": 2 * A, "width": 2 * A, "height": 0.2, "fill": 0.5},
-                            "excitation": {"motion": "file", "motion_file": f},
-                            "numerics": {"dimension": 3, "spacing": l0, "dt": 0.1 * l0, "t_end": T_END, "seed": seed, **opt},
-                            "output": {"interval": 0.01, "probes": PROBES}})
+    from reference_case import yawing_box_config
+    from solver import Simulation, make_backend, run
+    cfg = yawing_box_config(l0, seed, PROBES, T_END, W, A, opt)
     sim = Simulation(cfg, make_backend("numpy"))
     s = run(sim).arrays()
     p = s["probe_pressure"][s["time"] > 1.0].mean(axis=0)
