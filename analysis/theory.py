@@ -11,7 +11,8 @@ roll's lateral force, in the inertial and the tank frame
 (:func:`analysis.linear.roll_force_amplitude`).  Sway and roll forces superpose with their
 phases; pitch and yaw are not covered (3D).  The first sway mode's damping ratio from the laminar
 boundary layers (:func:`analysis.linear.boundary_layer_damping`, the first case's viscosity; with the
-end walls where the case is 3D) is what the liquid's viscosity alone gives, the floor of a free decay's.
+end walls where the case is 3D) is what the liquid's viscosity alone gives, to set a free decay's beside
+(a particle spacing far above the Stokes layer does not resolve it, so a simulation's damping is its own).
 """
 
 from __future__ import annotations
