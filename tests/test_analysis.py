@@ -118,6 +118,11 @@ def _theory_args(job, *extra):
     return p.parse_args([str(job), *extra])
 
 
+def _dimension(job) -> int:
+    from sweepfiles.jobfile import as_job
+    return as_job(job, []).cases[0].config.numerics.dimension
+
+
 def test_theory_json(tmp_path, capsys):
     pytest.importorskip("sweepmps.jobfile", reason="sweepmps.jobfile (the sweep engineer's) is not there yet")
     from analysis.cli import theory_main
@@ -127,8 +132,10 @@ def test_theory_json(tmp_path, capsys):
                    "[numerics]\nspacing = 0.02\n")
     assert theory_main(_theory_args(job, "--json")) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"natural_frequencies_hz", "cases"}
+    assert set(out) == {"natural_frequencies_hz", "boundary_layer_damping_ratio", "cases"}
     assert abs(out["natural_frequencies_hz"][0] - 1.197) < 3e-3
+    # the first sway mode's viscous damping: 0.060 % in the 2D section, 0.087 % with the 3D tank's end caps
+    assert out["boundary_layer_damping_ratio"] == pytest.approx(8.75e-4 if _dimension(job) == 3 else 6.0e-4, rel=0.01)
     assert [c["frequency"] for c in out["cases"]] == [1.0, 1.4]
     assert all(set(c) == {"frequency", "amplitude", "linear_force_amplitude_n"} for c in out["cases"])
     assert 80 < out["cases"][0]["linear_force_amplitude_n"] < 150
