@@ -214,7 +214,7 @@ def test_free_decay_loses_energy():
     (l0 = 0.01, dt = 0.1 l0, seed 2) the centre of mass's swing over the last three periods is smaller than over the
     first three.  Viscosity alone would take 3 % in that time (zeta = 0.060 %, analysis.linear.boundary_layer_damping);
     the defaults read 0.79 of the start.  With the same start the halved step (dt = 0.05 l0) read 1.12 and the
-    shifting and density term at twice the rate (A = 0.2, gamma = 0.02) 1.11: they gain energy
+    shifting and density term at twice the rate (A = 0.2, gamma = 0.02) 1.06: they gain energy
     (benchmarks/results/experiments/decay-amplitudes-2026-12-24.json; docs/accuracy.md, eighth session)."""
     from analysis.linear import natural_frequencies
     f1 = float(natural_frequencies({"tank": CYLINDER}, 1, antisymmetric_only=True)[0])

@@ -1,7 +1,7 @@
 """(Experiment record, 2026-12-24, eighth session.)  Does a free decay lose energy?  The free decay of
 benchmarks.convergence.decay (half-full 2D cylinder, tilt 0.05 rad, 8 s) for the cases below, with the
-centre of mass's peak-to-peak [mm] over each linear period 1/f1: a decay whose amplitude grows over the run
-gains energy, which a fitted negative zeta only hints at.  Rows: (l0, seed, dt / l0, numerics overrides).
+centre of mass's peak-to-peak [mm] over each linear period 1/f1, and the swing of the last three periods over the
+first three's (as tests/test_physics.py::test_free_decay_loses_energy): a decay whose swing grows over the run gains energy, which a fitted negative zeta only hints at.  Rows: (l0, seed, dt / l0, numerics overrides).
 usage (repository root): python decay-amplitudes-2026-12-24.py OUT.json [defaults-0.01]
 (defaults-0.01: only the defaults at l0 = 0.01, three seeds; PATCHES="file.py ..." loads prototypes from this folder
 first, e.g. PATCHES=shift-velocity-taylor-2026-12-24.py)"""
@@ -48,6 +48,7 @@ def one(case):
     pp = [float(np.ptp(y[(t >= n * period) & (t < (n + 1) * period)])) for n in range(int(8 / period))]
     return dict(spacing=spacing, seed=seed, dt_per_spacing=k, option=opt, f1_error=r["f1_error"],
                 damping_ratio=r["damping_ratio"], peak_to_peak_mm=[1e3 * v for v in pp],
+                last_three_over_first_three=float(np.mean(pp[-3:]) / np.mean(pp[:3])),
                 last_over_first=pp[-1] / pp[0], largest_rise=max(b / a for a, b in zip(pp, pp[1:])))
 
 
@@ -57,4 +58,4 @@ if __name__ == "__main__":
     json.dump({"benchmark": "decay-amplitudes", "date": "2026-12-24", "patches": os.environ.get("PATCHES", ""), "rows": rows}, open(sys.argv[1], "w"), indent=1)
     for r in rows:
         print(r["spacing"], r["seed"], r["dt_per_spacing"], r["option"], "f1 %+.2f %% zeta %+.2f %%" % (100 * r["f1_error"], 100 * r["damping_ratio"]),
-              "last/first %.2f" % r["last_over_first"], " ".join("%.2f" % v for v in r["peak_to_peak_mm"]))
+              "last three / first three %.2f" % r["last_three_over_first_three"], " ".join("%.2f" % v for v in r["peak_to_peak_mm"]))
