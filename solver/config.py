@@ -229,6 +229,13 @@ class NumericsConfig:
                                  "stress suite's adaptive steps up to 0.4 l0 to the end, but a small free decay "
                                  "gains energy with it (docs/accuracy.md, 'Every operator at r^n').",
                                  choices=("predicted", "current"))
+    position_update: str = _f("end_velocity", "-", "How the correction advances the positions: 'end_velocity' "
+                              "(r^{n+1} = r^n + dt u^{n+1} + shift, eq. 2's r* moved with the pressure's velocity "
+                              "change, the reference) or 'mean_velocity' (r^{n+1} = r^n + dt (u^n + u^{n+1}) / 2 + "
+                              "shift, the trapezoidal rule of Lind et al.'s ISPH).  With operator_positions = "
+                              "'current' the end velocity's step feeds energy into a small free decay and the mean "
+                              "velocity's does not (docs/accuracy.md, 'The mean-velocity position update').",
+                              choices=("end_velocity", "mean_velocity"))
     divergence_positions: str = _f("predicted", "-", "Where the PPE source's velocity divergence (eq. 7) is taken: "
                                    "'predicted' (at r* = r^n + dt u*, where every other operator of the step is) or "
                                    "'current' (at the step's starting positions r^n).  At r* a particle that runs "

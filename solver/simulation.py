@@ -10,7 +10,8 @@ The step (Tian & Wan, section 1; docs/method.md has each choice and why):
    (numerics.surface_pressure), the wall rows (numerics.wall_rows), Jacobi-PCG warm-started from
    the previous pressure; dummy pressures from the boundary model;
 5. correction u = u* - dt/rho <grad P> (numerics.gradient_model, negative pressures clamped),
-   r = r* + dt (u - u*); particle shifting (numerics.shifting);
+   r = r* + dt (u - u*) = r^n + dt u (or r^n + dt (u^n + u) / 2: numerics.position_update); particle shifting
+   (numerics.shifting);
 6. hard wall: no fluid particle gets closer than wall_clearance l0 to the tank surface.
 
 Everything happens in the tank's frame: walls never move and the sway enters
@@ -424,6 +425,9 @@ class Simulation:
         shift = self.shifter(be, nb, vectors, surf_f, n_star[:nf], n0, n, l0)
         if shift is not None:
             pos_new += shift
+        if n.position_update == "mean_velocity":
+            # r^n + dt u^{n+1} (+ shift) -> r^n + dt (u^n + u^{n+1}) / 2 (+ shift)
+            pos_new -= (0.5 * dt) * (u_new - self.vel)
         # 6. hard wall
         pos_new, u_new, penetration = self._hard_wall(pos_new, u_new)
         force, moment = self.wall_force(xp, p[nf:], wall_sum, self.rho, body_w, self.rot_centre)

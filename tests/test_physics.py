@@ -365,7 +365,8 @@ REGISTRIES = [("kernel", kernels.KERNELS), ("ppe_source", ppe.PPE_SOURCES),
               ("surface_detector", surface.SURFACE_DETECTORS), ("boundary_model", boundary.BOUNDARY_MODELS),
               ("stabiliser", stabilisers.STABILISERS), ("gradient_model", gradients.GRADIENT_MODELS),
               ("shifting", shifting.SHIFTERS), ("surface_pressure", surface.SURFACE_PRESSURES),
-              *[(key, _numerics_choices(key)) for key in ("wall_layout", "divergence_positions", "operator_positions")]]
+              *[(key, _numerics_choices(key)) for key in ("wall_layout", "divergence_positions", "operator_positions",
+                                                           "position_update")]]
 
 
 @pytest.mark.parametrize("key,name", [(k, n) for k, reg in REGISTRIES for n in sorted(reg)])
@@ -489,6 +490,36 @@ def test_with_every_operator_at_r_n_the_divergence_is_taken_there_too():
     assert not np.array_equal(at_rn, forces(divergence_positions="predicted"))
     with pytest.raises(ConfigError, match="midpoint"):
         config_from_dict({"numerics": {"operator_positions": "current", "divergence_positions": "midpoint"}})
+
+
+def test_the_mean_velocity_update_moves_each_particle_by_the_mean_of_its_two_velocities():
+    """numerics.position_update = 'mean_velocity': from the same moving state, one step gives the same velocities as
+    'end_velocity' and positions r^n + dt (u^n + u^{n+1}) / 2, that is the end velocity's minus dt (u^{n+1} - u^n) / 2,
+    for every particle the hard wall leaves alone (to round-off); the operators are the same, so only the update
+    differs."""
+    def build(update):
+        cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
+                                "numerics": {"dimension": 2, "spacing": 0.03, "dt": 1e-3, "adaptive_dt": False,
+                                             "operator_positions": "current", "position_update": update}})
+        return Simulation(cfg, make_backend("numpy"))
+    moving = build("end_velocity")
+    for _ in range(150):
+        moving.step()
+    state = moving.state()
+    assert np.sqrt(np.mean(np.sum(state["velocities"] ** 2, axis=1))) > 1e-3     # a moving liquid
+    sims = {}
+    for update in ("end_velocity", "mean_velocity"):
+        sims[update] = build(update)
+        sims[update].load_state(state)
+        sims[update].step()
+    end, mean = sims["end_velocity"], sims["mean_velocity"]
+    inside = lambda sim: sim.scene.signed_distance(sim.pos, np) < -0.1 * sim.l0     # noqa: E731
+    clear = inside(end) & inside(mean)
+    assert clear.mean() > 0.5
+    np.testing.assert_allclose(mean.vel[clear], end.vel[clear], rtol=0, atol=1e-12)
+    expected = end.pos - 0.5e-3 * (end.vel - state["velocities"])
+    np.testing.assert_allclose(mean.pos[clear], expected[clear], rtol=0, atol=1e-12)
+    assert np.abs(mean.pos - end.pos)[clear].max() > 1e-7    # the two updates do differ
 
 
 def test_default_step_is_adaptive_and_a_fixed_one_stops_on_the_courant_limit():
