@@ -320,6 +320,12 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"zero_pressure_fill": 3.0}, 100),
                                                         (2, 0.02, {"divergence_wall_velocity": "body"}, 100),
                                                         (2, 0.02, {"divergence_positions": "current"}, 100),
+                                                        (2, 0.02, {"divergence_positions": "midpoint"}, 100),
+                                                        (2, 0.02, {"operator_positions": "current"}, 100),
+                                                        (2, 0.02, {"operator_positions": "current",
+                                                                   "position_update": "mean_velocity"}, 100),
+                                                        (3, 0.03, {"operator_positions": "current",
+                                                                   "position_update": "mean_velocity"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",
                                                                    "surface_blend": 0.0}, 200)])
 def test_whole_case_matches_numpy(dim, spacing, numerics, steps):
