@@ -426,10 +426,18 @@ class Simulation:
         if shift is not None:
             pos_new += shift
         if n.position_update == "mean_velocity":
-            # r^n + dt u^{n+1} (+ shift) -> r^n + dt (u^n + u^{n+1}) / 2 (+ shift)
+            # r^n + dt u^{n+1} (+ shift) -> r^n + dt (u^n + u^{n+1}) / 2 (+ shift).  The hard wall first takes the
+            # end velocity's positions, as without the update, so that a particle it would carry past the wall
+            # loses its outward velocity before that velocity enters the mean (with the one hard wall after the
+            # update, the stress suite's A x3 stopped at 4.4 s: docs/accuracy.md, 'The mean-velocity position update')
+            pos_new, u_new, penetration_end = self._hard_wall(pos_new, u_new)
             pos_new -= (0.5 * dt) * (u_new - self.vel)
+        else:
+            penetration_end = None
         # 6. hard wall
         pos_new, u_new, penetration = self._hard_wall(pos_new, u_new)
+        if penetration_end is not None:
+            penetration = xp.maximum(penetration, penetration_end)
         force, moment = self.wall_force(xp, p[nf:], wall_sum, self.rho, body_w, self.rot_centre)
         if visc_wall is not None:
             force = force + self.mass * visc_wall
