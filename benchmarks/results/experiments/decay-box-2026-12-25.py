@@ -28,6 +28,9 @@ widths = [float(x) for x in sys.argv[5].split(",")]
 seeds = [int(x) for x in sys.argv[6].split(",")]
 t_end = float(sys.argv[7])
 numerics_extra = json.loads(sys.argv[8]) if len(sys.argv) > 8 else {}
+# NUMERICS_JSON may also name tables: {"fluid": {"viscosity": 0.0}, "numerics": {...}}
+tables_extra = {k: numerics_extra.pop(k) for k in ("fluid",) if k in numerics_extra}
+numerics_extra = numerics_extra.pop("numerics", numerics_extra)
 G, LENGTH, HEIGHT = 9.81, 0.47, 0.47
 k = math.pi / LENGTH
 f_lin = math.sqrt(G * k * math.tanh(k * 0.5 * HEIGHT)) / (2 * math.pi)
@@ -41,7 +44,7 @@ for width in widths:
         from analysis.linear import boundary_layer_damping
         zeta_bl = float(boundary_layer_damping({"tank": tank}, 1.0e-6, end_walls=dim == 3)[0])
     for seed in seeds:
-        cfg = config_from_dict({"tank": tank, "fluid": {"gravity": G},
+        cfg = config_from_dict({"tank": tank, "fluid": {"gravity": G, **tables_extra.get("fluid", {})},
                                 "excitation": {"amplitude": 0.0, "initial_tilt": 0.05},
                                 "numerics": {"dimension": dim, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end,
                                              "seed": seed, **numerics_extra},
@@ -58,11 +61,12 @@ for width in widths:
             return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
         p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
         row = dict(dimension=dim, spacing=l0, width=width, seed=seed, backend=backend, numerics=numerics_extra,
+                   tables=tables_extra,
                    n_fluid=sim.nf, steps=sim.steps, wall_s=wall, ms_per_step=1e3 * wall / max(sim.steps, 1),
                    f1_hz=float(p[2]), f1_linear_hz=f_lin, f1_error=float(p[2]) / f_lin - 1,
                    damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl)
         rows.append(row)
-        print("%dD box W %g l0 %g seed %d %s: %d fluid, f1 %.4f Hz (%+.2f %%), zeta %.2f %% (boundary layers %.3f %%), "
-              "%.1f ms a step" % (dim, width, l0, seed, numerics_extra, sim.nf, p[2], 100 * row["f1_error"],
+        print("%dD box W %g l0 %g seed %d %s%s: %d fluid, f1 %.4f Hz (%+.2f %%), zeta %.2f %% (boundary layers %.3f %%), "
+              "%.1f ms a step" % (dim, width, l0, seed, numerics_extra, tables_extra or "", sim.nf, p[2], 100 * row["f1_error"],
                                   100 * p[1], 100 * zeta_bl, row["ms_per_step"]), flush=True)
         json.dump({"experiment": "decay-box", "rows": rows}, open(out, "w"), indent=1)
