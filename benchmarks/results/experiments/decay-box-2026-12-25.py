@@ -23,6 +23,11 @@ from scipy.optimize import curve_fit  # noqa: E402
 
 from solver import Simulation, config_from_dict, make_backend, run  # noqa: E402
 
+if os.environ.get("PATCHES"):      # prototypes from this folder (e.g. reference-split-2026-12-25.py)
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from reference_case import load_patches
+    load_patches(os.environ["PATCHES"])
+
 backend, out, dim, l0 = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
 widths = [float(x) for x in sys.argv[5].split(",")]
 seeds = [int(x) for x in sys.argv[6].split(",")]
@@ -61,7 +66,8 @@ for width in widths:
             return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
         p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
         row = dict(dimension=dim, spacing=l0, width=width, seed=seed, backend=backend, numerics=numerics_extra,
-                   tables=tables_extra,
+                   tables=tables_extra, patches=os.environ.get("PATCHES", ""),
+                   reference_split=os.environ.get("REFERENCE_SPLIT", ""),
                    n_fluid=sim.nf, steps=sim.steps, wall_s=wall, ms_per_step=1e3 * wall / max(sim.steps, 1),
                    f1_hz=float(p[2]), f1_linear_hz=f_lin, f1_error=float(p[2]) / f_lin - 1,
                    damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl)
