@@ -232,9 +232,11 @@ class NumericsConfig:
     position_update: str = _f("end_velocity", "-", "How the correction advances the positions: 'end_velocity' "
                               "(r^{n+1} = r^n + dt u^{n+1} + shift, eq. 2's r* moved with the pressure's velocity "
                               "change, the reference) or 'mean_velocity' (r^{n+1} = r^n + dt (u^n + u^{n+1}) / 2 + "
-                              "shift, the trapezoidal rule of Lind et al.'s ISPH).  With operator_positions = "
-                              "'current' the end velocity's step feeds energy into a small free decay and the mean "
-                              "velocity's does not (docs/accuracy.md, 'The mean-velocity position update').",
+                              "shift, the trapezoidal rule of Lind et al.'s ISPH; the hard wall takes the end velocity's "
+                              "positions first).  With operator_positions = 'current' it leaves no numerical damping "
+                              "in a small free decay at l0 = 0.01-0.0075 and takes impacts within 10 %, but f1 reads "
+                              "+1.2 % at l0 = 0.01, a decay gains energy at 0.005 and two adaptive cases of the full "
+                              "stress suite go unstable (docs/accuracy.md, 'The mean-velocity position update').",
                               choices=("end_velocity", "mean_velocity"))
     divergence_positions: str = _f("predicted", "-", "Where the PPE source's velocity divergence (eq. 7) is taken: "
                                    "'predicted' (at r* = r^n + dt u*, where every other operator of the step is) or "
