@@ -68,6 +68,7 @@ for width in widths:
         row = dict(dimension=dim, spacing=l0, width=width, seed=seed, backend=backend, numerics=numerics_extra,
                    tables=tables_extra, patches=os.environ.get("PATCHES", ""),
                    reference_split=os.environ.get("REFERENCE_SPLIT", ""),
+                   wall_repulsion=os.environ.get("WALL_REPULSION", ""),
                    n_fluid=sim.nf, steps=sim.steps, wall_s=wall, ms_per_step=1e3 * wall / max(sim.steps, 1),
                    f1_hz=float(p[2]), f1_linear_hz=f_lin, f1_error=float(p[2]) / f_lin - 1,
                    damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl)
