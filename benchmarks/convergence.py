@@ -143,6 +143,17 @@ def _linear_f1(fill):
     return float(natural_frequencies({"tank": {**CYL, "fill": fill}}, 1, antisymmetric_only=True)[0])
 
 
+def fit_damped_sine(t, y, f_guess: float, zeta_guess: float = 0.02) -> tuple[float, float]:
+    """(f [Hz], zeta) of a e^{-zeta 2 pi f t} cos(2 pi f t + phase) + offset fitted to the samples y(t): a free decay's
+    frequency and damping ratio from its centre of mass (scipy's curve_fit from f_guess and zeta_guess; it raises
+    where the fit fails)."""
+    def damped(t, amp, zeta, f, ph, off):
+        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
+
+    p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, zeta_guess, f_guess, 0.0, 0.0], maxfev=20000)
+    return float(p[2]), float(p[1])
+
+
 def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None, perturbation=0.0):
     """Free decay from a tilted surface: f1 and zeta from a damped-sine fit of the centre of mass.
 
@@ -164,12 +175,8 @@ def decay(spacing, seed, fill, old, t_end, tilt=0.05, dt=None, perturbation=0.0)
     t = (np.arange(len(y)) + 1) * cfg.output.interval
     f_lin = _linear_f1(fill)
 
-    def damped(t, amp, zeta, f, ph, off):
-        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
-
     try:
-        p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
-        f1, zeta = float(p[2]), float(p[1])
+        f1, zeta = fit_damped_sine(t, y, f_lin)
     except Exception:   # noqa: BLE001 -- a failed fit is a result (nan)
         f1 = zeta = float("nan")
     return {"kind": "decay", "spacing": spacing, "seed": seed, "fill": fill, "tilt": tilt, "dt": cfg.numerics.dt,

@@ -26,7 +26,6 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import curve_fit
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -91,11 +90,9 @@ def decay(tank, numerics, output, f_theory, tilt=0.1):
     t = (np.arange(len(ycm)) + 1) * 0.005
     y = np.array(ycm)
 
-    def damped(t, amp, zeta, f, phase, off):
-        return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + phase) + off
-
-    p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.1, f_theory, 0.0, 0.0], maxfev=20000)
-    return {"f1": float(p[2]), "f1_error": float(p[2] / f_theory - 1), "damping_ratio": float(p[1])}
+    from benchmarks.convergence import fit_damped_sine
+    f1, zeta = fit_damped_sine(t, y, f_theory, zeta_guess=0.1)
+    return {"f1": f1, "f1_error": f1 / f_theory - 1, "damping_ratio": zeta}
 
 
 def one(task):

@@ -19,8 +19,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
 import numpy as np  # noqa: E402
-from scipy.optimize import curve_fit  # noqa: E402
 
+from benchmarks.convergence import fit_damped_sine  # noqa: E402
 from solver import Simulation, config_from_dict, make_backend, run  # noqa: E402
 
 if os.environ.get("PATCHES"):      # prototypes from this folder (e.g. reference-split-2026-12-25.py)
@@ -62,18 +62,16 @@ for width in widths:
         y = np.array(com)
         t = (np.arange(len(y)) + 1) * cfg.output.interval
 
-        def damped(t, amp, zeta, f, ph, off):
-            return amp * np.exp(-zeta * 2 * np.pi * f * t) * np.cos(2 * np.pi * f * t + ph) + off
-        p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
+        f_fit, zeta_fit = fit_damped_sine(t, y, f_lin)
         row = dict(dimension=dim, spacing=l0, width=width, seed=seed, backend=backend, numerics=numerics_extra,
                    tables=tables_extra, patches=os.environ.get("PATCHES", ""),
                    reference_split=os.environ.get("REFERENCE_SPLIT", ""),
                    wall_repulsion=os.environ.get("WALL_REPULSION", ""),
                    n_fluid=sim.nf, steps=sim.steps, wall_s=wall, ms_per_step=1e3 * wall / max(sim.steps, 1),
-                   f1_hz=float(p[2]), f1_linear_hz=f_lin, f1_error=float(p[2]) / f_lin - 1,
-                   damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl)
+                   f1_hz=f_fit, f1_linear_hz=f_lin, f1_error=f_fit / f_lin - 1,
+                   damping_ratio=zeta_fit, boundary_layer_damping_ratio=zeta_bl)
         rows.append(row)
         print("%dD box W %g l0 %g seed %d %s%s: %d fluid, f1 %.4f Hz (%+.2f %%), zeta %.2f %% (boundary layers %.3f %%), "
-              "%.1f ms a step" % (dim, width, l0, seed, numerics_extra, tables_extra or "", sim.nf, p[2], 100 * row["f1_error"],
-                                  100 * p[1], 100 * zeta_bl, row["ms_per_step"]), flush=True)
+              "%.1f ms a step" % (dim, width, l0, seed, numerics_extra, tables_extra or "", sim.nf, f_fit, 100 * row["f1_error"],
+                                  100 * zeta_fit, 100 * zeta_bl, row["ms_per_step"]), flush=True)
         json.dump({"experiment": "decay-box", "rows": rows}, open(out, "w"), indent=1)
