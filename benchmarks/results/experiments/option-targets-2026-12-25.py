@@ -27,20 +27,11 @@ LABEL = "options"
 
 def stress_one(task):
     seed, t_end, case = task
-    from benchmarks.stress import stress_cases
-    from solver import InstabilityError, Simulation, config_from_dict, make_backend, run
+    from benchmarks.stress import run_stress, stress_cases
     tab = {k: dict(v) for k, v in dict(stress_cases(False, 0.1))[case].items()}
     tab["numerics"].update(adaptive_dt=True, seed=seed, t_end=t_end, **NUMERICS)
-    sim = Simulation(config_from_dict(tab), make_backend("numpy", quiet=True))
-    t0 = time.perf_counter()
-    try:
-        run(sim)
-        err = None
-    except InstabilityError as exc:
-        err = exc
-    return dict(case=case, numerics=NUMERICS, seed=seed, t_end=t_end, completed=err is None,
-                failure_time=err.time if err else None, failure_cause=err.cause if err else None,
-                wall_s=time.perf_counter() - t0)
+    row, _, _ = run_stress(f"{case}_adaptive", tab, "numpy")
+    return dict(row, seed=seed, numerics=NUMERICS)
 
 
 def impact_one(task):

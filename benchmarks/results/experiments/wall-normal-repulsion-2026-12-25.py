@@ -30,38 +30,23 @@ def __init__(self, cfg, backend):
 
 
 def pressure_gradient(self, nb, p_fw, p_dummy, model="symmetric", repulsion=1.0):
+    """The model's gradient less the boundary pairs' repulsion C_i sum_b eps (P_i - P^_i) e_ib, plus that
+    repulsion with each e_ib projected on its boundary particle's normal (MODE 'normal') or none of it ('none')."""
+    grad, wall = _orig_grad(self, nb, p_fw, p_dummy, model, repulsion)
     spec = GRADIENT_MODELS[model]
-    if not (spec.corrected and spec.pressure_term == "min_difference"):
-        return _orig_grad(self, nb, p_fw, p_dummy, model, repulsion)
+    if not (spec.corrected and spec.pressure_term == "min_difference") or MODE == "full":
+        return grad, wall
     nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
     i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
-    e = self._weighted_directions(nb.ff, "gradient", 2)
-    eb = self._weighted_directions(nb.fb, "gradient", 2)
+    eb = np.stack(self._weighted_directions(nb.fb, "gradient", 2)[:d], axis=1)       # (pairs, D)
     p_b = np.concatenate([p_fw[nf:], p_dummy])
-    p_i, p_j, p_bi, p_bj = p_fw.take(i), p_fw.take(j), p_fw.take(bi), p_b.take(bj)
-    s_wall = p_bi + p_bj
     w, wb = self._w(nb.ff, "gradient"), self._w(nb.fb, "gradient")
-    p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_j, p_i, bi, wb > 0, p_bj)
-    s_i = (p_j - p_i) + repulsion * (p_i - p_min.take(i))
-    s_j = (p_i - p_j) + repulsion * (p_j - p_min.take(j))
-    diff_b = p_bj - p_bi
-    rep_b = repulsion * (p_bi - p_min.take(bi))
-    normals = self._boundary_normals.take(bj, axis=0)             # (pairs, D)
-    eb_arr = np.stack([eb[k] for k in range(d)], axis=1)
-    if MODE == "normal":
-        eb_normal = np.sum(eb_arr * normals, axis=1)[:, None] * normals
-    elif MODE == "full":      # the original repulsion (a check of this reimplementation)
-        eb_normal = eb_arr
-    else:
-        eb_normal = 0.0 * eb_arr
-    g = np.empty((nf, d))
-    wall = np.empty(d)
-    for k in range(d):
-        g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
-                   + np.bincount(bi, diff_b * eb[k], minlength=nf) + np.bincount(bi, rep_b * eb_normal[:, k], minlength=nf))
-        wall[k] = np.dot(s_wall, eb[k])
-    g = np.einsum("nkl,nl->nk", self.correction_matrix(nb), g)
-    return (d / n0) * g, (d / n0) * wall
+    p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_fw.take(j), p_fw.take(i), bi, wb > 0, p_b.take(bj))
+    rep_b = repulsion * (p_fw.take(bi) - p_min.take(bi))
+    normals = self._boundary_normals.take(bj, axis=0)
+    kept = np.sum(eb * normals, axis=1)[:, None] * normals if MODE == "normal" else 0.0 * eb
+    removed = np.stack([np.bincount(bi, rep_b * (eb - kept)[:, k], minlength=nf) for k in range(d)], axis=1)
+    return grad - (d / n0) * np.einsum("nkl,nl->nk", self.correction_matrix(nb), removed), wall
 
 
 _orig_grad = B.NumpyBackend.pressure_gradient
