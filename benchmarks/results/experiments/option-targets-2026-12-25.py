@@ -6,6 +6,11 @@ numerics overrides (NUMERICS, JSON; default: every operator at r^n and the mean-
   impact   benchmarks.impact's flat and arriving faces at l0 = 0.005 / 0.0025 (/ 0.00125 with FINE=1)
   dam      benchmarks.dam_break at l0 = 0.005 / 0.0025 / 0.00125
   forced   the reference sway (A = 15 mm, 1.2 Hz, l0 = 0.01, 10 s) over seeds 12345 / 1 / 2: peak, raw noise
+  rest     benchmarks.convergence's liquid at rest (cylinder and box, 1 s; rest_long: 10 s), l0 = 0.01
+  sway     benchmarks.convergence's small sway (A = 5 mm, 0.8 / 1.0 / 1.5 Hz, seed 12345, 10 s), l0 = 0.01
+
+PATCHES (space-separated, from this folder, with their own environment) loads prototypes first; NUMERICS '{}' runs
+the defaults.
 
 usage (repository root): python option-targets-2026-12-25.py WHAT OUT.json [JOBS]"""
 import json
@@ -19,6 +24,11 @@ from sweepmps.cli import one_blas_thread  # noqa: E402
 
 os.environ.update(one_blas_thread(os.environ))
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference_case import load_patches  # noqa: E402
+
+load_patches(os.environ.get("PATCHES", ""))      # before the pool forks: its workers inherit the patches
 
 NUMERICS = json.loads(os.environ.get("NUMERICS", json.dumps({"operator_positions": "current",
                                                              "position_update": "mean_velocity"})))
@@ -50,10 +60,10 @@ def dam_one(task):
     return r
 
 
-def forced_one(seed):
+def convergence_one(task):
     import benchmarks.convergence as conv
     os.environ[conv.SET_ENV] = json.dumps(NUMERICS)
-    return conv.one(("forced_reference", {"spacing": 0.01, "seed": seed, "old": False, "t_end": 10.0}))
+    return conv.one(task)
 
 
 if __name__ == "__main__":
@@ -69,14 +79,24 @@ if __name__ == "__main__":
     elif what == "dam":
         tasks, fn = [0.00125, 0.0025, 0.005], dam_one
     elif what == "forced":
-        tasks, fn = [12345, 1, 2], forced_one
+        tasks = [("forced_reference", {"spacing": 0.01, "seed": s, "old": False, "t_end": 10.0}) for s in (12345, 1, 2)]
+        fn = convergence_one
+    elif what == "rest":
+        import benchmarks.convergence as conv
+        tasks = [("rest", {"tank": t, "old": False}) for t in (conv.CYL, conv.BOX)]
+        tasks += [("rest_long", {"tank": t, "old": False}) for t in (conv.CYL, conv.BOX)]
+        fn = convergence_one
+    elif what == "sway":
+        tasks = [("forced_small", {"frequency": f, "old": False, "t_end": 10.0}) for f in (0.8, 1.0, 1.5)]
+        fn = convergence_one
     else:
-        raise SystemExit(f"unknown WHAT {what!r}: stress, impact, dam or forced")
+        raise SystemExit(f"unknown WHAT {what!r}: stress, impact, dam, forced, rest or sway")
     rows = []
     with ProcessPoolExecutor(jobs) as pool:
         for r in pool.map(fn, tasks):
             rows.append(r)
             short = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in r.items() if not isinstance(v, list)}
             print(short, flush=True)
-            json.dump({"experiment": f"option-targets {what}", "numerics": NUMERICS, "date": time.strftime("%Y-%m-%d"),
+            json.dump({"experiment": f"option-targets {what}", "numerics": NUMERICS, "patches": os.environ.get("PATCHES", ""),
+                       "wall_repulsion": os.environ.get("WALL_REPULSION", ""), "date": time.strftime("%Y-%m-%d"),
                        "rows": rows}, open(out, "w"), indent=1, default=float)
