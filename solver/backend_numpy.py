@@ -432,7 +432,8 @@ class NumpyBackend:
             nb.cache["correction"] = ops.correction_matrix(np, (d / n0) * m, CORRECTION_MIN_DET)
         return nb.cache["correction"]
 
-    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0):
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0,
+                          wall_repulsion: str = "full"):
         """<grad P> of fluid particles [Pa/m] and the part of it due to boundary neighbours, summed.
 
         ``p_fw`` are the pressures of fluid and wall particles, ``p_dummy`` of
@@ -444,9 +445,16 @@ class NumpyBackend:
         model the eq. 4 pair terms between fluid and boundary particles,
         sum (P_i + P_j) r_ij W / r^2 (for ``symmetric`` the exact reaction of
         what the walls do to the liquid; for the others the same consistent
-        estimate of the integral of P n over the wetted wall).
+        estimate of the integral of P n over the wetted wall).  ``wall_repulsion`` 'normal' (the min-difference
+        models): each fluid-boundary pair's P_b - P^_i, split into P_b - P_i and the repulsion P_i - P^_i (times
+        eps in ``corrected_min_pressure``), the repulsion along the boundary particle's normal.
         """
         spec = GRADIENT_MODELS[model]
+        if wall_repulsion not in ("full", "normal"):
+            raise ValueError(f"wall_repulsion {wall_repulsion!r}: 'full' or 'normal'")
+        normal_walls = wall_repulsion == "normal" and spec.pressure_term == "min_difference"
+        if normal_walls and self.s.boundary_normals is None:
+            raise ValueError("wall_repulsion 'normal' needs StaticSetup.boundary_normals")
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
         i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
         e = self._weighted_directions(nb.ff, "gradient", 2)
@@ -469,11 +477,21 @@ class NumpyBackend:
                 s_i = s_i * repulsion + (1.0 - repulsion) * (p_j - p_i)
                 s_j = s_j * repulsion + (1.0 - repulsion) * (p_i - p_j)
                 s_b = s_b * repulsion + (1.0 - repulsion) * (p_bj - p_bi)
+        eb_rep, s_rep = None, None
+        if normal_walls:   # s_b = (P_b - P_i) + eps (P_i - P^_i): the second part along n_b
+            eps = repulsion if spec.corrected else 1.0
+            s_rep = eps * (p_bi - p_min.take(bi))
+            s_b = p_bj - p_bi
+            n_b = self.s.boundary_normals.take(bj, axis=0)
+            e_n = sum(eb[k] * n_b[:, k] for k in range(d))
+            eb_rep = [e_n * n_b[:, k] for k in range(d)]
         g = np.empty((nf, d))
         wall = np.empty(d)
         for k in range(d):
             g[:, k] = (np.bincount(i, s_i * e[k], minlength=nf) - np.bincount(j, s_j * e[k], minlength=nf)
                        + np.bincount(bi, s_b * eb[k], minlength=nf))
+            if eb_rep is not None:
+                g[:, k] += np.bincount(bi, s_rep * eb_rep[k], minlength=nf)
             wall[k] = np.dot(s_wall, eb[k])
         if spec.corrected:
             g = np.einsum("nkl,nl->nk", self.correction_matrix(nb), g)

@@ -199,6 +199,14 @@ class NumericsConfig:
                              "('symmetric' is eq. 4).")
     gradient_repulsion: float = _f(0.5, "-", "corrected_min_pressure: weight eps of the repulsive term, "
                                    "P_j - P_i + eps (P_i - P^_i) (1: Koshizuka's P_j - P^_i).", check=closed_unit)
+    wall_repulsion: str = _f("full", "-", "min_pressure / corrected_min_pressure: how the repulsion part of a "
+                             "fluid-boundary pair, eps (P_i - P^_i) e_ib, acts: 'full' (along the pair, eq. 4's "
+                             "direction) or 'normal' (along the outward normal at the boundary particle, a dummy "
+                             "taking its nearest wall particle's).  A particle that slides along a wall of particles "
+                             "feels the full form's tangential part change sign with its offset along the wall; "
+                             "'normal' halves a 3D box's end-wall damping in a NumPy prototype (docs/accuracy.md, "
+                             "'The wall pairs\' repulsion along the normal'); not yet run on a GPU.",
+                             choices=("full", "normal"))
     surface_repulsion: float = _f(1.0, "-", "corrected_min_pressure: the repulsion's weight on the free-surface "
                                   "(Dirichlet) particles, as a fraction of gradient_repulsion (1: the same everywhere; "
                                   "0: none on them, whose pressure the surface condition prescribes).  Other than 1 it "
@@ -471,6 +479,9 @@ def _check_cross(cfg: CaseConfig) -> None:
     if n.operator_positions == "current" and n.divergence_positions == "midpoint":
         raise ConfigError("numerics.divergence_positions: 'midpoint' applies to operator_positions 'predicted' only "
                           "(with 'current' every operator, the divergence too, is at r^n)")
+    if n.wall_repulsion != "full" and n.gradient_model not in ("min_pressure", "corrected_min_pressure"):
+        raise ConfigError(f"numerics.wall_repulsion: applies to gradient_model 'min_pressure' or "
+                          f"'corrected_min_pressure' only, not {n.gradient_model!r} (leave it 'full')")
     if n.surface_repulsion != 1.0 and n.gradient_model != "corrected_min_pressure":
         raise ConfigError(f"numerics.surface_repulsion: applies to gradient_model 'corrected_min_pressure' only, "
                           f"not {n.gradient_model!r} (leave it at 1)")

@@ -46,7 +46,8 @@ class StaticSetup:
     ``wall_density_offset`` (Nw,) is added to the walls' static number density (a wall layout
     off the lattice, :meth:`solver.simulation.Simulation._wall_density_offset`).  ``wall_normals``
     (Nw, D) are the tank surface's outward unit normals at the wall particles (the divergence's
-    ``walls = 'normal'``); None: none given, and that choice is refused.
+    ``walls = 'normal'``); None: none given, and that choice is refused.  ``boundary_normals`` (Nw + Nd, D): the
+    wall normals, and each dummy's nearest wall particle's (the gradient's ``wall_repulsion = 'normal'``).
     """
 
     positions: np.ndarray
@@ -62,6 +63,7 @@ class StaticSetup:
     precision: str          # numerics.precision: float64, float32 or mixed
     wall_density_offset: np.ndarray | None = None
     wall_normals: np.ndarray | None = None   # (Nw, D) outward unit normals of the tank surface at the walls
+    boundary_normals: np.ndarray | None = None   # (Nw + Nd, D) the same for walls and dummies (a dummy: its nearest wall's)
 
 
 @runtime_checkable
@@ -160,7 +162,9 @@ class Backend(Protocol):
     def correction_matrix(self, nb):
         """C_i of the corrected gradients, (Nf, D, D) [-] (:func:`solver.operators.correction_matrix`)."""
 
-    def pressure_gradient(self, nb, p_fw, p_dummy, model: str, repulsion: float = 1.0):
+    def pressure_gradient(self, nb, p_fw, p_dummy, model: str, repulsion: float = 1.0, wall_repulsion: str = "full"):
         """(<grad P>_i of fluid particles, (Nf, D) [Pa/m]; the eq. 4 pair terms (P_i + P_j) r_ij W / r^2
         between fluid and boundary particles summed, (D,) [Pa/m]) for the gradient model ``model``
-        (:data:`solver.gradients.GRADIENT_MODELS`, ``repulsion`` its eps)."""
+        (:data:`solver.gradients.GRADIENT_MODELS`, ``repulsion`` its eps).  ``wall_repulsion`` 'normal' (the
+        min-difference models): each fluid-boundary pair's repulsion part, eps (P_i - P^_i) e_ib, along the
+        boundary particle's normal (StaticSetup.boundary_normals), its difference part P_b - P_i as it is."""

@@ -104,9 +104,10 @@ class Simulation:
         self.dummy_nearest = nearest.astype(np.int64)
         self.dummy_offset = dummies - walls[nearest]
         offset = self._wall_density_offset(ps) if self.scene.walls_off_lattice(n.wall_layout) else None
+        wall_normals = self.scene.outward_normal(walls, 1e-3 * l0)
         backend.setup(StaticSetup(pos, self.nf, self.nw, self.nd, d, n.kernel, self.radii, self.n0, self.lambda0,
-                                  n.neighbour_skin * l0, n.precision, offset,
-                                  self.scene.outward_normal(walls, 1e-3 * l0)))
+                                  n.neighbour_skin * l0, n.precision, offset, wall_normals,
+                                  np.concatenate([wall_normals, wall_normals[self.dummy_nearest]])))
         xp = backend.xp
         self.xp = xp
         fl = cfg.fluid
@@ -414,11 +415,11 @@ class Simulation:
             pc, pdc = xp.maximum(p, 0.0), xp.maximum(p_dummy, 0.0)
         else:
             pc, pdc = p, p_dummy
-        grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model, n.gradient_repulsion)
+        grad, wall_sum = be.pressure_gradient(nb, pc, pdc, n.gradient_model, n.gradient_repulsion, n.wall_repulsion)
         if n.surface_repulsion != 1.0:
             # the gradient is linear in eps: on the surface rows eps_s = surface_repulsion eps, from the
             # operator at eps and at 0 (no backend needs a per-particle eps)
-            grad_0, _ = be.pressure_gradient(nb, pc, pdc, n.gradient_model, 0.0)
+            grad_0, _ = be.pressure_gradient(nb, pc, pdc, n.gradient_model, 0.0, n.wall_repulsion)
             grad = xp.where(surf_f[:, None], grad_0 + n.surface_repulsion * (grad - grad_0), grad)
         u_new = u_star - (dt / self.rho) * grad
         pos_new = pos_star - (dt * dt / self.rho) * grad

@@ -64,7 +64,9 @@ def random_scene(dim, rng, kernel="tian_wan", dtype="float64", n_side=None, radi
         n0[k], lam[k], _ = lattice_constants(kernel, radii[k], L0, dim)
     normals = rng.normal(size=(nw, dim))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)      # any unit vectors: the operators' test
-    return StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype, None, normals)
+    boundary_normals = rng.normal(size=(nw + nd, dim))
+    boundary_normals /= np.linalg.norm(boundary_normals, axis=1, keepdims=True)
+    return StaticSetup(pos, nf, nw, nd, dim, kernel, radii, n0, lam, 0.4 * L0, dtype, None, normals, boundary_normals)
 
 
 def backends(s):
@@ -157,10 +159,10 @@ def test_corrected_gradient_and_shifting_match_numpy(dim):
     assert rel_err(c_g, c_r) <= RTOL
     p_fw = rng.uniform(0, 1000, nf + nw)
     p_d = rng.uniform(0, 1000, nd)
-    for model, eps in [(m, e) for m in GRADIENT_MODELS for e in (1.0, 0.2)]:
-        g_g, gw_g = gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), model, eps)
-        g_r, gw_r = ref.pressure_gradient(nb_r, p_fw, p_d, model, eps)
-        assert rel_err(written(g_g), g_r) <= RTOL and rel_err(written(gw_g), gw_r) <= RTOL, (model, eps)
+    for model, eps, walls in [(m, e, w) for m in GRADIENT_MODELS for e in (1.0, 0.2) for w in ("full", "normal")]:
+        g_g, gw_g = gpu.pressure_gradient(nb_g, cp.asarray(p_fw), cp.asarray(p_d), model, eps, walls)
+        g_r, gw_r = ref.pressure_gradient(nb_r, p_fw, p_d, model, eps, walls)
+        assert rel_err(written(g_g), g_r) <= RTOL and rel_err(written(gw_g), gw_r) <= RTOL, (model, eps, walls)
         if model == "corrected":   # the pair's (P_j - P_i) terms, through C_i = I
             assert np.all(np.abs(g_r[:2]).sum(axis=1) > 0)
     with pytest.raises(ValueError):
@@ -326,6 +328,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                                    "position_update": "mean_velocity"}, 100),
                                                         (3, 0.03, {"operator_positions": "current",
                                                                    "position_update": "mean_velocity"}, 100),
+                                                        (2, 0.02, {"wall_repulsion": "normal"}, 100),
+                                                        (3, 0.03, {"wall_repulsion": "normal"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",
                                                                    "surface_blend": 0.0}, 200)])
 def test_whole_case_matches_numpy(dim, spacing, numerics, steps):

@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from solver import config_from_dict, make_backend, run
+from solver import ConfigError, config_from_dict, make_backend, run
 from solver import operators as ops
 from solver.kernels import KERNELS
 from solver.simulation import Simulation
@@ -687,6 +687,40 @@ def test_gradient_is_linear_in_the_repulsion_weight(dim):
     g = {e: be.pressure_gradient(nb, p_fw, p_dummy, "corrected_min_pressure", e)[0] for e in (0.0, 0.5, 0.2)}
     _close(g[0.0] + 0.4 * (g[0.5] - g[0.0]), g[0.2])
     assert np.abs(g[0.5] - g[0.0]).max() > 1e-3 * np.abs(g[0.0]).max(), "the repulsion is not zero here"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_wall_normal_repulsion_keeps_the_boundary_pairs_repulsion_along_the_normal(dim):
+    """numerics.wall_repulsion = 'normal' against its definition on disordered particles (seeded) and random
+    pressures: the model's gradient less C_i (D/n0) sum_b eps (P_i - P^_i) (e_ib - (e_ib . n_b) n_b), the tangential
+    part of every fluid-boundary pair's repulsion, with e_ib = r_ib W / |r_ib|^2, P^_i and the pairs from a fresh
+    k-d tree search, n_b the boundary particles' normals (a dummy: its nearest wall particle's).  The wall's own
+    difference terms and every fluid pair stay; the wall force sum is unchanged; the two differ here."""
+    from solver.kernels import KERNELS
+    rng = np.random.default_rng(SEED + 50 + dim)
+    sim, be, pos, _, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nb = be.pairs(be.neighbour_list(pos), pos)
+    eps = 0.5
+    g_full, wall_full = be.pressure_gradient(nb, p_fw, p_dummy, "corrected_min_pressure", eps, "full")
+    g_normal, wall_normal = be.pressure_gradient(nb, p_fw, p_dummy, "corrected_min_pressure", eps, "normal")
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    re, n0, nf = sim.radii["gradient"], sim.n0["gradient"], sim.nf
+    w, wb = KERNELS[sim.cfg.numerics.kernel](r, re), KERNELS[sim.cfg.numerics.kernel](rb, re)
+    p_b = np.concatenate([p_fw[nf:], p_dummy])
+    p_min = ops.neighbourhood_min(np, p_fw[:nf], i, j, w > 0, p_fw[j], p_fw[i], bi, wb > 0, p_b[bj])
+    walls = sim.particles.positions[nf:nf + sim.nw]
+    n_wall = sim.scene.outward_normal(walls, 1e-3 * sim.l0)
+    normals = np.concatenate([n_wall, n_wall[sim.dummy_nearest]])[bj]
+    e = rib * (wb / rb ** 2)[:, None]
+    tangential = e - np.sum(e * normals, axis=1)[:, None] * normals
+    removed = np.zeros((nf, dim))
+    np.add.at(removed, bi, (eps * (p_fw[bi] - p_min[bi]))[:, None] * tangential)
+    expected = g_full - (dim / n0) * np.einsum("nkl,nl->nk", be.correction_matrix(nb), removed)
+    _close(g_normal, expected)
+    np.testing.assert_array_equal(wall_normal, wall_full)
+    assert np.abs(g_normal - g_full).max() > 1e-3 * np.abs(g_full).max(), "the tangential repulsion is not zero here"
+    with pytest.raises(ConfigError, match="wall_repulsion"):
+        config_from_dict({"numerics": {"wall_repulsion": "normal", "gradient_model": "corrected"}})
 
 
 def test_surface_repulsion_acts_on_the_surface_rows_only():

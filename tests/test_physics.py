@@ -366,7 +366,7 @@ REGISTRIES = [("kernel", kernels.KERNELS), ("ppe_source", ppe.PPE_SOURCES),
               ("stabiliser", stabilisers.STABILISERS), ("gradient_model", gradients.GRADIENT_MODELS),
               ("shifting", shifting.SHIFTERS), ("surface_pressure", surface.SURFACE_PRESSURES),
               *[(key, _numerics_choices(key)) for key in ("wall_layout", "divergence_positions", "operator_positions",
-                                                           "position_update")]]
+                                                           "position_update", "wall_repulsion")]]
 
 
 @pytest.mark.parametrize("key,name", [(k, n) for k, reg in REGISTRIES for n in sorted(reg)])

@@ -251,17 +251,18 @@ class Kernels:
             self.R(rmax2), self.R(re_g), self.R(coef), wall_normal, np.int32(bool(normal_walls)), out))
 
     def pressure_gradient(self, pos, p_fw, p_dummy, bpos, L, nf, nw, rmax2, re_g, coef, model, eps, min_det,
-                          grad_out, wall_out):
+                          bnormal, wall_normal, grad_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
         _check("p_fw", p_fw, self.real, (nf + nw,))
         _check("p_dummy", p_dummy, self.real, (bpos.shape[0] - nw,))
+        _check("bnormal", bnormal, self.real, (bpos.shape[0], self.dim))
         self._lists(L, nf, nw)
         _check("grad_out", grad_out, self.real, (nf, self.dim))
         _check("wall_out", wall_out, np.float64, (self.dim,))
         self.f["pressure_gradient"](_grid(nf), (BLOCK,), (
             pos, p_fw, p_dummy, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), np.int32(nw),
-            self.R(rmax2), self.R(re_g), self.R(coef), np.int32(model), self.R(eps), self.R(min_det), grad_out,
-            wall_out))
+            self.R(rmax2), self.R(re_g), self.R(coef), np.int32(model), self.R(eps), self.R(min_det), bnormal,
+            np.int32(wall_normal), grad_out, wall_out))
 
     def correction_matrix(self, pos, bpos, L, nf, nw, rmax2, re_g, coef, min_det, c_out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -438,6 +439,11 @@ class CupyBackend:
         self.has_wall_normals = s.wall_normals is not None
         self.wall_normal = cp.ascontiguousarray(cp.asarray(
             s.wall_normals if self.has_wall_normals else np.zeros((self.nw, self.dim)), dtype=self.dtype))
+        # walls' and dummies' normals (the gradient's wall_repulsion 'normal'); zeros, never read, when none given
+        self.has_boundary_normals = s.boundary_normals is not None
+        self.boundary_normal = cp.ascontiguousarray(cp.asarray(
+            s.boundary_normals if self.has_boundary_normals else np.zeros((self.nw + self.nd, self.dim)),
+            dtype=self.dtype))
         # static wall part, on the host (wall-wall pairs are never evaluated per step)
         ref = static_walls(s)
         self.wall_static_density = cp.asarray(ref.density, dtype=self.dtype)
@@ -699,11 +705,17 @@ class CupyBackend:
             nb.cache["correction"] = c
         return nb.cache["correction"]
 
-    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0):
+    def pressure_gradient(self, nb: Neighbours, p_fw, p_dummy, model: str = "symmetric", repulsion: float = 1.0,
+                          wall_repulsion: str = "full"):
         """<grad P> of fluid particles and its boundary part summed (models: solver.gradients; ``repulsion``: the
-        eps of ``corrected_min_pressure``)."""
+        eps of ``corrected_min_pressure``; ``wall_repulsion``: as NumpyBackend.pressure_gradient)."""
         if model not in GRADIENT_MODELS:
             raise ValueError(f"pressure gradient model {model!r}: known {', '.join(GRADIENT_MODELS)}")
+        if wall_repulsion not in ("full", "normal"):
+            raise ValueError(f"wall_repulsion {wall_repulsion!r}: 'full' or 'normal'")
+        normal_walls = wall_repulsion == "normal" and GRADIENT_MODELS[model].pressure_term == "min_difference"
+        if normal_walls and not self.has_boundary_normals:
+            raise ValueError("wall_repulsion 'normal' needs StaticSetup.boundary_normals")
         s, nf, nw, d = self.s, self.nf, self.nw, self.dim
         p_fw = self._vec(p_fw, (nf + nw,))
         p_dummy = self._vec(p_dummy, (self.nd,))
@@ -711,7 +723,7 @@ class CupyBackend:
         wall = cp.zeros(d, cp.float64)
         self.k.pressure_gradient(nb.positions, p_fw, p_dummy, self.bpos, nb.lists, nf, nw, self.rmax2,
                                  s.radii["gradient"], d / s.n0["gradient"], GRADIENT_MODELS[model].code, repulsion,
-                                 CORRECTION_MIN_DET, grad, wall)
+                                 CORRECTION_MIN_DET, self.boundary_normal, int(normal_walls), grad, wall)
         return grad, wall.astype(self.dtype, copy=False)
 
     def shifting_vectors(self, nb: Neighbours):

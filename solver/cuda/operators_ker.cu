@@ -297,7 +297,8 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
                                              const real* __restrict__ p_dummy, const real* __restrict__ bpos,
                                              LISTS, const int nf, const int nw, const real rmax2,
                                              const real re_g, const real coef, const int model, const real eps,
-                                             const real min_det, real* __restrict__ grad_out,
+                                             const real min_det, const real* __restrict__ bnormal,
+                                             const int wall_normal, real* __restrict__ grad_out,
                                              double* __restrict__ wall_out) {
     const int i = blockIdx.x * blockDim.x + threadIdx.x;
     const bool use_min = model == MODEL_MIN_PRESSURE || model == MODEL_CORRECTED_MIN_PRESSURE;
@@ -352,13 +353,30 @@ extern "C" __global__ void pressure_gradient(const real* __restrict__ pos, const
                 const real r = sqrt(r2);
                 const real pb = boundary_pressure(p_fw, p_dummy, nf, nw, b);
                 const real s_sym = coef * (P + pb) / max_tiny(r * r) * weight(r, re_g);
-                real pd = pb - pmin;
-                if (blend) pd = pd * eps + ((real)1 - eps) * (pb - P);
-                const real s = model != MODEL_SYMMETRIC ? coef * pd / max_tiny(r * r) * weight(r, re_g) : s_sym;
+                if (wall_normal && use_min) {
+                    // numerics.wall_repulsion 'normal': P_b - P^_i = (P_b - P_i) + eps (P_i - P^_i), the second
+                    // part along the boundary particle's outward normal n_b
+                    const real f = coef / max_tiny(r * r) * weight(r, re_g);
+                    const real s_diff = f * (pb - P);
+                    const real s_rep = f * (blend ? eps : (real)1) * (P - pmin);
+                    const real* nb_b = bnormal + (long long)b * DIM;
+                    real dn = 0;
 #pragma unroll
-                for (int k = 0; k < DIM; ++k) {
-                    gb[k] += d[k] * s;
-                    ws[k] += d[k] * s_sym;
+                    for (int k = 0; k < DIM; ++k) dn += d[k] * nb_b[k];
+#pragma unroll
+                    for (int k = 0; k < DIM; ++k) {
+                        gb[k] += d[k] * s_diff + dn * nb_b[k] * s_rep;
+                        ws[k] += d[k] * s_sym;
+                    }
+                } else {
+                    real pd = pb - pmin;
+                    if (blend) pd = pd * eps + ((real)1 - eps) * (pb - P);
+                    const real s = model != MODEL_SYMMETRIC ? coef * pd / max_tiny(r * r) * weight(r, re_g) : s_sym;
+#pragma unroll
+                    for (int k = 0; k < DIM; ++k) {
+                        gb[k] += d[k] * s;
+                        ws[k] += d[k] * s_sym;
+                    }
                 }
                 if (corrected) moment_add(m, d, weight(r, re_g) / max_tiny(r * r));
             }

@@ -29,7 +29,7 @@ def __init__(self, cfg, backend):
     backend._boundary_normals = np.concatenate([n_wall, n_wall[self.dummy_nearest]])
 
 
-def pressure_gradient(self, nb, p_fw, p_dummy, model="symmetric", repulsion=1.0):
+def pressure_gradient(self, nb, p_fw, p_dummy, model="symmetric", repulsion=1.0, wall_repulsion="full"):
     """The model's gradient less the boundary pairs' repulsion C_i sum_b eps (P_i - P^_i) e_ib, plus that
     repulsion with each e_ib projected on its boundary particle's normal (MODE 'normal') or none of it ('none')."""
     grad, wall = _orig_grad(self, nb, p_fw, p_dummy, model, repulsion)
