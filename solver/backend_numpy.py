@@ -479,9 +479,7 @@ class NumpyBackend:
                 s_b = s_b * repulsion + (1.0 - repulsion) * (p_bj - p_bi)
         eb_rep, s_rep = None, None
         if normal_walls:   # s_b = (P_b - P_i) + eps (P_i - P^_i): the second part along n_b
-            eps = repulsion if spec.corrected else 1.0
-            s_rep = eps * (p_bi - p_min.take(bi))
-            s_b = p_bj - p_bi
+            s_b, s_rep = p_bj - p_bi, s_b - (p_bj - p_bi)
             n_b = self.s.boundary_normals.take(bj, axis=0)
             e_n = sum(eb[k] * n_b[:, k] for k in range(d))
             eb_rep = [e_n * n_b[:, k] for k in range(d)]

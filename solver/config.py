@@ -204,7 +204,7 @@ class NumericsConfig:
                              "direction) or 'normal' (along the outward normal at the boundary particle, a dummy "
                              "taking its nearest wall particle's).  A particle that slides along a wall of particles "
                              "feels the full form's tangential part change sign with its offset along the wall; "
-                             "'normal' halves a 3D box's end-wall damping in a NumPy prototype (docs/accuracy.md, "
+                             "'normal' halves a 0.1 m wide 3D box's end-wall damping at l0 = 0.01 (NumPy; docs/accuracy.md, "
                              "'The wall pairs\' repulsion along the normal'); not yet run on a GPU.",
                              choices=("full", "normal"))
     surface_repulsion: float = _f(1.0, "-", "corrected_min_pressure: the repulsion's weight on the free-surface "
