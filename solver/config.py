@@ -204,8 +204,9 @@ class NumericsConfig:
                              "direction) or 'normal' (along the outward normal at the boundary particle, a dummy "
                              "taking its nearest wall particle's).  A particle that slides along a wall of particles "
                              "feels the full form's tangential part change sign with its offset along the wall; "
-                             "'normal' halves a 0.1 m wide 3D box's end-wall damping at l0 = 0.01 (NumPy; docs/accuracy.md, "
-                             "'The wall pairs\' repulsion along the normal'); not yet run on a GPU.",
+                             "'normal' halves a 3D box's end-wall damping and takes a fifth of the 3D reference tank's at "
+                             "l0 = 0.01, without moving its 1.2 Hz force beyond the scatter (docs/accuracy.md, "
+                             "'The wall pairs\' repulsion along the normal').",
                              choices=("full", "normal"))
     surface_repulsion: float = _f(1.0, "-", "corrected_min_pressure: the repulsion's weight on the free-surface "
                                   "(Dirichlet) particles, as a fraction of gradient_repulsion (1: the same everywhere; "
