@@ -1,14 +1,14 @@
 """(Experiment record, 2026-12-25, eleventh session.)  Why the 3D box at rest reads 0.3 points less wall-pressure force
 with numerics.wall_repulsion = "normal" (rest3d-wall-repulsion-2026-12-25.json): the share of the liquid's weight
 that the boundary pairs' repulsion, eps (P_i - P^_i) e_ib (times the corrective matrix), carries, split by the
-boundary particle's normal: the bottom (|n_z| > 0.9) and the side walls, in each mode.  The hypothesis: beside a
-side wall the full form's pairs with the wall particles above and below a fluid particle do not cancel near the
-surface and the bottom, so the side walls carry (or press down) part of the weight that the wall pressures
-then show; along the normal they carry none.  The box of test_3d_liquid_at_rest_keeps_its_volume (0.2 m x 0.2 m,
+boundary particle's normal: the bottom, the side walls (a face's normal, one component above 0.99) and the edges
+and corners (the signed distance's gradient there, diagonal), in each mode.  The repulsion a
+mode applies is the one that moves the liquid (the first pair of columns in full mode, the second in normal mode);
+the other pair is what the same state would feel in the other mode.  Any share of the weight the repulsion carries
+is a share the wall pressures do not show.  The box of test_3d_liquid_at_rest_keeps_its_volume (0.2 m x 0.2 m,
 0.1 m deep, l0 = 0.0125, dt = 0.1 l0), NumPy; means over the steps after T_FROM s.
 usage (repository root): python rest3d-repulsion-share-2026-12-25.py OUT.json SEED[,SEED...] [T_END] [T_FROM]"""
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -46,13 +46,14 @@ for mode in ("full", "normal"):
                 s_rep = repulsion * (p_fw[:nf] - p_min).take(bi)          # eps (P_i - P^_i) on each boundary pair
                 eb = np.stack(be._weighted_directions(nb.fb, "gradient", 2), axis=1)
                 n_b = be.s.boundary_normals.take(bj, axis=0)
-                bottom = np.abs(n_b[:, -1]) > 0.9
+                face = np.max(np.abs(n_b), axis=1) > 0.99      # a face's particle; else an edge's or a corner's
+                bottom = face & (np.abs(n_b[:, -1]) > 0.99)
                 c = be.correction_matrix(nb)
                 vol = sim.mass / sim.rho
                 weight = sim.mass * sim.g * nf
                 shares = {}
                 for name, full_dir in (("full", eb), ("normal", np.sum(eb * n_b, axis=1)[:, None] * n_b)):
-                    for part, sel in (("bottom", bottom), ("side", ~bottom)):
+                    for part, sel in (("bottom", bottom), ("side", face & ~bottom), ("edges", ~face)):
                         v = np.stack([np.bincount(bi, s_rep * full_dir[:, k] * sel, minlength=nf) for k in range(d)], axis=1)
                         gz = (d / n0) * np.einsum("nkl,nl->nk", c, v)[:, -1]
                         shares[f"{name}_{part}"] = float(-vol * gz.sum() / weight)   # upward force / weight
