@@ -232,12 +232,15 @@ class NumericsConfig:
                                        choices=("rest", "body"))
     operator_positions: str = _f("predicted", "-", "Where the step's pair geometry, and with it every operator of "
                                  "the step (number density, surface, divergence, PPE matrix, gradient, shifting), is "
-                                 "taken: 'predicted' (at r* = r^n + dt u*) or 'current' (at the step's starting "
-                                 "positions r^n, eq. 7's n^k).  'current' takes an impact's impulse within 8 % of "
-                                 "pressure-impulse theory and, unlike divergence_positions = 'current' alone, ran the "
-                                 "stress suite's adaptive steps up to 0.4 l0 to the end, but a small free decay "
-                                 "gains energy with it (docs/accuracy.md, 'Every operator at r^n').",
-                                 choices=("predicted", "current"))
+                                 "taken: 'predicted' (at r* = r^n + dt u*), 'current' (at the step's starting "
+                                 "positions r^n, eq. 7's n^k) or 'midpoint' (halfway, r^n + dt u* / 2).  'current' "
+                                 "takes an impact's impulse within 8 % of pressure-impulse theory and, unlike "
+                                 "divergence_positions = 'current' alone, ran the stress suite's adaptive steps up to "
+                                 "0.4 l0 to the end, but a small free decay gains energy with it (docs/accuracy.md, "
+                                 "'Every operator at r^n').  In a linear oscillator the look-ahead theta dt u* damps "
+                                 "at zeta = theta omega dt / 2 ('predicted' theta = 1, 'midpoint' 1/2; docs/accuracy.md, "
+                                 "'The operators' look-ahead damps at omega dt / 2').",
+                                 choices=("predicted", "current", "midpoint"))
     position_update: str = _f("end_velocity", "-", "How the correction advances the positions: 'end_velocity' "
                               "(r^{n+1} = r^n + dt u^{n+1} + shift, eq. 2's r* moved with the pressure's velocity "
                               "change, the reference) or 'mean_velocity' (r^{n+1} = r^n + dt (u^n + u^{n+1}) / 2 + "
@@ -255,8 +258,9 @@ class NumericsConfig:
                                    "speed (benchmarks.impact; docs/accuracy.md, 'Wall impacts'); 'current' takes "
                                    "it within 3-11 % of pressure-impulse theory, but stops unstable more often at "
                                    "steps beyond 0.1 l0 (docs/accuracy.md, 'The divergence at r^n as the default'); "
-                                   "'midpoint' takes it halfway, at (r^n + r*) / 2.  With operator_positions = "
-                                   "'current' the divergence is at r^n whatever this says ('midpoint' is refused).",
+                                   "'midpoint' takes it halfway, at (r^n + r*) / 2.  With operator_positions other than "
+                                   "'predicted' the divergence is where every operator is, whatever this says "
+                                   "('midpoint' is refused).",
                                    choices=("predicted", "current", "midpoint"))
     wall_rows: str = _f("hydrostatic", "-", "PPE rows of wall particles: 'hydrostatic' (sum W (P_w - P_j) = rho (g - a) "
                         ". sum W (r_w - r_j), the normal momentum balance at the wall) or 'plain' (= the source only, "
@@ -477,9 +481,9 @@ def _check_cross(cfg: CaseConfig) -> None:
     if cfg.output.wall_force not in wall_force.WALL_FORCES:
         raise ConfigError(f"output.wall_force: unknown model {cfg.output.wall_force!r} "
                           f"(known: {', '.join(sorted(wall_force.WALL_FORCES))})")
-    if n.operator_positions == "current" and n.divergence_positions == "midpoint":
+    if n.operator_positions != "predicted" and n.divergence_positions == "midpoint":
         raise ConfigError("numerics.divergence_positions: 'midpoint' applies to operator_positions 'predicted' only "
-                          "(with 'current' every operator, the divergence too, is at r^n)")
+                          f"(with {n.operator_positions!r} every operator, the divergence too, is at that geometry)")
     if n.wall_repulsion != "full" and n.gradient_model not in ("min_pressure", "corrected_min_pressure"):
         raise ConfigError(f"numerics.wall_repulsion: applies to gradient_model 'min_pressure' or "
                           f"'corrected_min_pressure' only, not {n.gradient_model!r} (leave it 'full')")

@@ -315,8 +315,10 @@ class Simulation:
         #    (one pair geometry per step; the viscous displacement dt^2 nu lap u is far below rounding of l0)
         u_star = self.vel + dt * body
         pos_star = self.pos + dt * u_star
-        # numerics.operator_positions 'current': the step's one pair geometry at r^n (eq. 7's n^k) instead of r*
-        pos_geometry = pos_star if n.operator_positions == "predicted" else self.pos
+        # numerics.operator_positions 'current': the step's one pair geometry at r^n (eq. 7's n^k) instead of r*;
+        # 'midpoint': halfway, r^n + dt u* / 2 (the look-ahead's damping halved: docs/accuracy.md)
+        pos_geometry = (pos_star if n.operator_positions == "predicted" else self.pos if n.operator_positions == "current"
+                        else self.pos + (0.5 * dt) * u_star)
         self.nbrs = be.neighbour_list(pos_geometry) if self.nbrs is None else self.nbrs.update(pos_geometry)
         nb = be.pairs(self.nbrs, pos_geometry)
         visc_wall, n_star = None, None
@@ -347,8 +349,8 @@ class Simulation:
         # geometry, from candidates valid for r^n too), so that a particle's run into a wall or a neighbour over the
         # predictor's dt u* does not inflate it
         # 'midpoint': halfway, (r^n + r*) / 2, half the predictor's look-ahead
-        if n.divergence_positions == "predicted" or n.operator_positions == "current":
-            nb_div = nb      # (with every operator at r^n the divergence is there too; config refuses 'midpoint')
+        if n.divergence_positions == "predicted" or n.operator_positions != "predicted":
+            nb_div = nb      # (with every operator at r^n or halfway the divergence is there too; config refuses 'midpoint')
         else:
             pos_div = self.pos if n.divergence_positions == "current" else 0.5 * (self.pos + pos_star)
             nb_div = be.pairs(self.nbrs.update(pos_div), pos_div)

@@ -492,6 +492,40 @@ def test_with_every_operator_at_r_n_the_divergence_is_taken_there_too():
         config_from_dict({"numerics": {"operator_positions": "current", "divergence_positions": "midpoint"}})
 
 
+def test_the_midpoint_geometry_lies_halfway_along_the_predictor():
+    """numerics.operator_positions = 'midpoint': every step builds its one pair geometry at r^n + dt u* / 2 (u* =
+    u^n + dt b, before the viscous term), halfway between the 'current' r^n and the 'predicted' r*; checked on a
+    moving, disordered state over several steps, against the positions each step starts from."""
+    cfg = config_from_dict({"tank": CYLINDER, "excitation": {"amplitude": 0.015, "frequency": 1.2},
+                            "numerics": {"spacing": 0.03, "dt": 1e-3, "t_end": 0.2, "seed": 3,
+                                         "operator_positions": "midpoint"}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    be = sim.backend
+    seen = []
+    pairs = be.pairs
+
+    def recording_pairs(nbrs, pos):
+        seen.append(np.array(pos, copy=True))
+        return pairs(nbrs, pos)
+
+    be.pairs = recording_pairs
+    for _ in range(30):   # through the settling phase into the sway
+        sim.step()
+    checked = 0
+    for _ in range(5):
+        t, pos0, vel0 = sim.t, np.array(sim.pos, copy=True), np.array(sim.vel, copy=True)
+        body, _, _ = sim._body_fields(sim.kinematics(t), sim.pos, sim.vel)
+        seen.clear()
+        dt = float(sim.step()["dt"])
+        expected = pos0 + 0.5 * dt * (vel0 + dt * np.asarray(body))
+        np.testing.assert_allclose(seen[0], expected, rtol=0, atol=1e-15)
+        assert np.abs(vel0).max() > 1e-3    # a moving state: the three geometries differ
+        checked += 1
+    assert checked == 5
+    with pytest.raises(ConfigError, match="midpoint"):
+        config_from_dict({"numerics": {"operator_positions": "midpoint", "divergence_positions": "midpoint"}})
+
+
 def test_the_mean_velocity_update_moves_each_particle_by_the_mean_of_its_two_velocities():
     """numerics.position_update = 'mean_velocity': from the same moving state, one step gives the same velocities as
     'end_velocity' and positions r^n + dt (u^n + u^{n+1}) / 2, that is the end velocity's minus dt (u^{n+1} - u^n) / 2,
