@@ -511,7 +511,6 @@ def test_the_midpoint_geometry_lies_halfway_along_the_predictor():
     be.pairs = recording_pairs
     for _ in range(30):   # through the settling phase into the sway
         sim.step()
-    checked = 0
     for _ in range(5):
         t, pos0, vel0 = sim.t, np.array(sim.pos, copy=True), np.array(sim.vel, copy=True)
         body, _, _ = sim._body_fields(sim.kinematics(t), sim.pos, sim.vel)
@@ -520,8 +519,6 @@ def test_the_midpoint_geometry_lies_halfway_along_the_predictor():
         expected = pos0 + 0.5 * dt * (vel0 + dt * np.asarray(body))
         np.testing.assert_allclose(seen[0], expected, rtol=0, atol=1e-15)
         assert np.abs(vel0).max() > 1e-3    # a moving state: the three geometries differ
-        checked += 1
-    assert checked == 5
     with pytest.raises(ConfigError, match="midpoint"):
         config_from_dict({"numerics": {"operator_positions": "midpoint", "divergence_positions": "midpoint"}})
 
