@@ -23,7 +23,7 @@ from . import operators as ops
 from .operators import floor_tiny, jacobi_pcg
 from .protocol import StaticSetup, register_backend
 from .static_walls import host_dtype, static_walls
-from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
+from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS, wall_repulsion_along_normal
 from .kernels import KERNELS
 
 try:  # SciPy's own CSR kernel, without the per-call dispatch of A @ x: 22 against 29 us per product at
@@ -450,11 +450,7 @@ class NumpyBackend:
         eps in ``corrected_min_pressure``), the repulsion along the boundary particle's normal.
         """
         spec = GRADIENT_MODELS[model]
-        if wall_repulsion not in ("full", "normal"):
-            raise ValueError(f"wall_repulsion {wall_repulsion!r}: 'full' or 'normal'")
-        normal_walls = wall_repulsion == "normal" and spec.pressure_term == "min_difference"
-        if normal_walls and self.s.boundary_normals is None:
-            raise ValueError("wall_repulsion 'normal' needs StaticSetup.boundary_normals")
+        normal_walls = wall_repulsion_along_normal(model, wall_repulsion, self.s.boundary_normals is not None)
         nf, d, n0 = self.nf, self.dim, self.s.n0["gradient"]
         i, j, bi, bj = nb.ff.i, nb.ff.j, nb.fb.i, nb.fb.j
         e = self._weighted_directions(nb.ff, "gradient", 2)

@@ -20,6 +20,7 @@ from typing import Any
 
 from .errors import ConfigError  # noqa: F401  (re-exported: solver.config.ConfigError)
 
+from .gradients import WALL_REPULSIONS
 from .scenes import SCENES, make_scene
 
 
@@ -207,7 +208,7 @@ class NumericsConfig:
                              "'normal' halves a 3D box's end-wall damping and takes a fifth of the 3D reference tank's at "
                              "l0 = 0.01, without moving its 1.2 Hz force beyond the scatter (docs/accuracy.md, "
                              "'The wall pairs\' repulsion along the normal').",
-                             choices=("full", "normal"))
+                             choices=WALL_REPULSIONS)
     surface_repulsion: float = _f(1.0, "-", "corrected_min_pressure: the repulsion's weight on the free-surface "
                                   "(Dirichlet) particles, as a fraction of gradient_repulsion (1: the same everywhere; "
                                   "0: none on them, whose pressure the surface condition prescribes).  Other than 1 it "

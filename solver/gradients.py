@@ -48,3 +48,16 @@ for _m in (GradientModel("symmetric", "sum", False, 0, "eq. 4: (P_i + P_j), mome
            GradientModel("corrected_min_pressure", "min_difference", True, 3,
                          "corrective matrix, (P_j - min P): exact for linear P plus a repulsion")):
     register_gradient(_m.name)(_m)
+
+WALL_REPULSIONS = ("full", "normal")   # numerics.wall_repulsion
+
+
+def wall_repulsion_along_normal(model: str, wall_repulsion: str, have_normals: bool) -> bool:
+    """Whether the gradient ``model`` takes its boundary pairs' repulsion along the walls' normals
+    (numerics.wall_repulsion 'normal', which acts on the min-difference models only); every backend's check."""
+    if wall_repulsion not in WALL_REPULSIONS:
+        raise ValueError(f"wall_repulsion {wall_repulsion!r}: one of {', '.join(WALL_REPULSIONS)}")
+    along = wall_repulsion == "normal" and GRADIENT_MODELS[model].pressure_term == "min_difference"
+    if along and not have_normals:
+        raise ValueError("wall_repulsion 'normal' needs StaticSetup.boundary_normals")
+    return along

@@ -42,7 +42,7 @@ import cupy as cp
 
 from ..protocol import StaticSetup, register_backend
 from ..static_walls import static_walls
-from ..gradients import CORRECTION_MIN_DET, GRADIENT_MODELS
+from ..gradients import CORRECTION_MIN_DET, GRADIENT_MODELS, wall_repulsion_along_normal
 from ..kernels import kernel_code
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -711,11 +711,7 @@ class CupyBackend:
         eps of ``corrected_min_pressure``; ``wall_repulsion``: as NumpyBackend.pressure_gradient)."""
         if model not in GRADIENT_MODELS:
             raise ValueError(f"pressure gradient model {model!r}: known {', '.join(GRADIENT_MODELS)}")
-        if wall_repulsion not in ("full", "normal"):
-            raise ValueError(f"wall_repulsion {wall_repulsion!r}: 'full' or 'normal'")
-        normal_walls = wall_repulsion == "normal" and GRADIENT_MODELS[model].pressure_term == "min_difference"
-        if normal_walls and not self.has_boundary_normals:
-            raise ValueError("wall_repulsion 'normal' needs StaticSetup.boundary_normals")
+        normal_walls = wall_repulsion_along_normal(model, wall_repulsion, self.has_boundary_normals)
         s, nf, nw, d = self.s, self.nf, self.nw, self.dim
         p_fw = self._vec(p_fw, (nf + nw,))
         p_dummy = self._vec(p_dummy, (self.nd,))
