@@ -21,6 +21,7 @@ seeds = [int(x) for x in sys.argv[4].split(",")] if len(sys.argv) > 4 else [1234
 t_end = float(sys.argv[5]) if len(sys.argv) > 5 else 8.0
 numerics_extra = json.loads(sys.argv[6]) if len(sys.argv) > 6 else {}
 TANK = {"shape": "horizontal_cylinder", "diameter": 0.47, "length": float(os.environ.get("TANK_LENGTH", 0.94)), "fill": 0.5}
+TILT = float(os.environ.get("TILT", 0.05))   # (twelfth session) the starting tilt [rad]
 # (ninth session) TANK_LENGTH [m]: a shorter tank, to tell the end caps' share of f1's error (default the reference 0.94 m)
 if "F1_LINEAR" in os.environ:     # (ninth session) the theory's values from a machine with scikit-fem, for one without
     f_lin, zeta_bl = float(os.environ["F1_LINEAR"]), float(os.environ["ZETA_BOUNDARY_LAYERS"])
@@ -30,7 +31,7 @@ else:
 rows = []
 for l0 in spacings:
     for seed in seeds:
-        cfg = config_from_dict({"tank": TANK, "excitation": {"amplitude": 0.0, "initial_tilt": 0.05},
+        cfg = config_from_dict({"tank": TANK, "excitation": {"amplitude": 0.0, "initial_tilt": TILT},
                                 "numerics": {"dimension": 3, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end, "seed": seed, **numerics_extra},
                                 "output": {"interval": 0.005}})
         sim = Simulation(cfg, make_backend(backend))
@@ -46,7 +47,7 @@ for l0 in spacings:
         p, _ = curve_fit(damped, t, y, p0=[np.ptp(y) / 2, 0.02, f_lin, 0.0, 0.0], maxfev=20000)
         period = 1 / f_lin
         pp = [float(np.ptp(y[(t >= n * period) & (t < (n + 1) * period)])) for n in range(int(t_end / period))]
-        row = dict(spacing=l0, seed=seed, backend=backend, numerics=numerics_extra, tank_length=TANK["length"], n_fluid=sim.nf, steps=sim.steps, wall_s=wall,
+        row = dict(spacing=l0, seed=seed, tilt=TILT, backend=backend, numerics=numerics_extra, tank_length=TANK["length"], n_fluid=sim.nf, steps=sim.steps, wall_s=wall,
                    ms_per_step=1e3 * wall / max(sim.steps, 1), f1_hz=float(p[2]), f1_linear_hz=f_lin,
                    f1_error=float(p[2]) / f_lin - 1, damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl,
                    peak_to_peak_mm=[1e3 * v for v in pp])

@@ -25,10 +25,13 @@ if __name__ == "__main__":
     spacings = [float(x) for x in sys.argv[2].split(",")]
     seeds = [int(x) for x in sys.argv[3].split(",")]
     jobs = int(sys.argv[4]) if len(sys.argv) > 4 else 2
-    tasks = [("decay", {"spacing": s, "seed": k, "fill": 0.5, "old": False, "t_end": 8.0}) for s in spacings for k in seeds]
+    # (twelfth session) TILT [rad]: the starting tilt (default benchmarks.convergence's 0.05)
+    tilt = float(os.environ.get("TILT", 0.05))
+    tasks = [("decay", {"spacing": s, "seed": k, "fill": 0.5, "old": False, "t_end": 8.0, "tilt": tilt})
+             for s in spacings for k in seeds]
     rows = conv.run_tasks(tasks, jobs)
     variant = {"patches": os.environ.get("PATCHES", ""), "numerics": json.loads(os.environ.get("NUMERICS", "{}")),
-               "wall_repulsion": os.environ.get("WALL_REPULSION", "")}
+               "wall_repulsion": os.environ.get("WALL_REPULSION", ""), "tilt": tilt}
     json.dump({"experiment": "decays-patched", "variant": variant, "commit": conv.source_commit(), "rows": rows},
               open(out, "w"), indent=1, default=float)
     for r in rows:
