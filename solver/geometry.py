@@ -81,7 +81,7 @@ def build_particles(cfg: CaseConfig, scene: Scene) -> ParticleSet:
     thickness = l0 + re_max
     lo = scene.centre - scene.half_extent - thickness
     hi = scene.centre + scene.half_extent + thickness
-    anchors = scene.lattice_anchors()
+    anchors = scene.lattice_anchors(l0)
     axes = [_axis_points(lo[k], hi[k], anchors[k], l0) for k in range(d)]
     grids = np.meshgrid(*axes, indexing="ij")
     p = np.stack([g.ravel() for g in grids], axis=1)

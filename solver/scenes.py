@@ -160,8 +160,9 @@ class Scene:
         raise NotImplementedError
 
     # ------------------------------------------------------------------------ the particles
-    def lattice_anchors(self) -> list:
-        """Per axis, a coordinate [m] that lies half a spacing from the lattice sites: a cell boundary.
+    def lattice_anchors(self, l0: float) -> list:
+        """Per axis, a coordinate [m] that lies half a spacing from the lattice sites (of spacing ``l0``): a cell
+        boundary.
 
         The last (z) is the rest free surface, so that each fluid particle below it stands for one cell.
         """
@@ -292,9 +293,27 @@ class HorizontalCylinder(Scene):
                 vec.append(np.column_stack([np.full(mk, side * area), np.zeros(mk), np.zeros(mk)]))
         return np.concatenate(pts), np.concatenate(vec)
 
-    def lattice_anchors(self) -> list:
-        # x (3D): cells from the end caps; y: symmetric about the axis (points at +-l0/2, ...)
-        return ([-0.5 * self.length] if self.dimension == 3 else []) + [0.0] + [self.z_fill]
+    def lattice_anchors(self, l0: float) -> list:
+        # x (3D): cells from the end caps, centred (see axial_planes); y: symmetric about the axis (+-l0/2, ...)
+        return ([self._axial_anchor(l0)] if self.dimension == 3 else []) + [0.0] + [self.z_fill]
+
+    def axial_planes(self, l0: float) -> int:
+        """The number n of the fluid lattice's planes along the axis (3D): the nearest to L / l0.
+
+        The lattice holds whole planes, so its liquid is n l0 long, not L: where L / l0 is not a whole number
+        the planes are centred on the tank, each end cap's wall layer taking half the difference (its distance
+        from the last fluid plane stays l0), and the section is filled as in 2D (:meth:`_fill_curved_edge`), so
+        that the level is the rest level whatever L / l0 is.  (Anchored at one cap with the volume forced to
+        L A, the other cap took the whole difference, and the fill took the missing liquid from the band of sites
+        nearest the surface, the far cap's first: at L = 0.235 m, l0 = 0.01 it put 652 particles a quarter spacing
+        from that cap's wall layer, and each plane held 858 particles against the section's 867.)
+        """
+        return max(1, int(round(self.length / l0)))
+
+    def _axial_anchor(self, l0: float) -> float:
+        shift = 0.5 * (self.length - self.axial_planes(l0) * l0)
+        # a whole number of planes: the cap itself (bit for bit the lattice before the centring)
+        return -0.5 * self.length + (shift if abs(shift) > 1e-9 * l0 else 0.0)
 
     def place_particles(self, lattice: "Lattice", in_liquid, wall_layout: str):
         if wall_layout != "conformal":
@@ -307,7 +326,8 @@ class HorizontalCylinder(Scene):
         return wall_layout != "lattice"
 
     def _fill_curved_edge(self, p, phi, in_liquid, l0: float):
-        """Fluid sites whose count times l0^D is the liquid's exact volume.
+        """Fluid sites whose count times l0^D is the liquid's exact volume (in 3D: its section times the
+        lattice's n l0, :meth:`axial_planes`).
 
         The sites inside the circle hold about 1 % less than the circle's area at l0 = 0.01 (the staircase
         edge); behind conformal walls that liquid would spread and its level sink (by 2.3 mm at rest).  So
@@ -316,6 +336,10 @@ class HorizontalCylinder(Scene):
         the normal to l0/4.
         """
         target = int(round(self.liquid_volume() / (l0 ** self.dimension * self.force_scale)))
+        if self.dimension == 3:
+            planes = self.axial_planes(l0)
+            if abs(planes * l0 - self.length) > 1e-9 * l0:   # the lattice's n l0 long liquid (axial_planes)
+                target = int(round(self.liquid_volume() / self.length * planes / l0 ** 2))
         inside = in_liquid & (phi < 0)
         band = np.flatnonzero(in_liquid & (phi >= 0) & (phi < 0.5 * l0))
         extra = band[np.argsort(phi[band], kind="stable")[:max(target - np.count_nonzero(inside), 0)]]
@@ -433,7 +457,7 @@ class Box(Scene):
                 vec.append(v)
         return np.concatenate(pts), np.concatenate(vec)
 
-    def lattice_anchors(self) -> list:
+    def lattice_anchors(self, l0: float) -> list:
         # x, y: cells from the walls
         return [self.centre[k] - self.half_extent[k] for k in range(self.dimension - 1)] + [self.z_fill]
 

@@ -93,3 +93,30 @@ def test_a_new_tank_type_is_one_class():
         assert _tank_text(cfg.to_dict()).startswith("tall box 0.1 x 0.2 x 0.3 m")
     finally:
         del SCENES["test_tall_box"]
+
+
+@pytest.mark.parametrize("length", [0.105, 0.1])
+def test_a_3d_cylinders_section_is_filled_as_in_2d_whatever_its_length(length):
+    """The 3D cylinder's fluid lattice holds whole planes along the axis, round(L / l0) of them, centred on the
+    tank; each plane holds the 2D section's particles, so the rest level does not depend on L / l0's fraction.
+    (Anchored at one cap and forced to the volume L A, a tank of 10.5 l0 put the missing half plane's liquid on
+    the far cap, a quarter spacing from its wall layer.)  A whole number of planes keeps the lattice from the caps."""
+    from collections import Counter
+    l0 = 0.01
+    tank = {"shape": "horizontal_cylinder", "diameter": 0.2, "fill": 0.5, "length": length}
+    numerics = {"spacing": l0, "initial_jitter": 0.0}
+    cfg3 = config_from_dict({"tank": tank, "numerics": {"dimension": 3, **numerics}})
+    cfg2 = config_from_dict({"tank": tank, "numerics": {"dimension": 2, **numerics}})
+    ps = build_particles(cfg3, make_scene(cfg3))
+    fluid, wall = ps.positions[:ps.n_fluid], ps.positions[ps.n_fluid:ps.n_fluid + ps.n_wall]
+    planes = Counter(np.round(fluid[:, 0] / l0, 6))
+    n = round(length / l0)
+    assert len(planes) == n
+    xs = np.array(sorted(planes)) * l0
+    np.testing.assert_allclose(xs, -xs[::-1], atol=1e-12)          # centred on the tank
+    if n == length / l0:
+        assert xs[0] == pytest.approx(-0.5 * length + 0.5 * l0, abs=1e-12)
+    section = build_particles(cfg2, make_scene(cfg2)).n_fluid
+    assert set(planes.values()) == {section}
+    from scipy.spatial import cKDTree
+    assert cKDTree(wall).query(fluid)[0].min() > 0.4 * l0          # no fluid on the caps' wall layer
