@@ -163,6 +163,12 @@ class NumericsConfig:
                                         "step (at most 1), so that the density correction's rate, and with it the "
                                         "liquid's stiffness, does not change with dt (0: gamma fixed per step, eq. 7 "
                                         "as written).", check=non_negative)
+    density_term_limit: float = _f(0.0, "-", "The density term (gamma's) only in the fluid rows with n* >= this "
+                                   "times n_ref; the others take n* = n_ref, the divergence term alone (0: every row, "
+                                   "eq. 7).  The free surface cuts a near-surface row's kernel short, and the term reads "
+                                   "that deficit as an expansion: in 2D it pulls f1 down by 1.2-1.8 points, which "
+                                   "cancels most of a first-order error beneath (docs/accuracy.md, 'f1 in 2D converges "
+                                   "by a cancellation'); an option for studies of that error.", check=closed_unit)
     sound_speed: float = _f(0.0, "sqrt(g h)", "Artificial sound speed of the PPE, in units of sqrt(g h), h the still "
                             "liquid's depth: the fluid rows solve (-lap + k) P = b + k P^n, k = 1/(c dt)^2, i.e. "
                             "DP/Dt = -rho c^2 div u (0: incompressible, eq. 7 as written).", check=non_negative)

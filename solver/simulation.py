@@ -361,6 +361,13 @@ class Simulation:
         # the density term's weight: per step, or from a time scale (the same correction rate at any dt)
         tau = n.density_relaxation_time
         gamma = min(1.0, dt / tau) if tau > 0 else n.gamma
+        # numerics.density_term_limit: the density term only where n* >= limit n_ref, the rows the free surface cuts
+        # short taking n_ref (the divergence term alone); 0 (the default) leaves n* as it is
+        n_source = n_star
+        if n.density_term_limit > 0:
+            n_source = n_star.copy()
+            ref = self.n_reference[:nf]
+            n_source[:nf] = xp.where(n_star[:nf] >= n.density_term_limit * ref, n_star[:nf], ref)
         # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
         k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
 
@@ -371,7 +378,7 @@ class Simulation:
 
         def assemble(keep, surf_f):
             """(b, the diagonal term of the kept fluid rows: the sound speed's k and the surface blend's penalty)."""
-            b = self.source(div, n_star, self.n_reference, self.rho, dt, gamma) * keep
+            b = self.source(div, n_source, self.n_reference, self.rho, dt, gamma) * keep
             if lap_scale is not None:
                 b[:nf] *= lap_scale
             k_rows = k_c

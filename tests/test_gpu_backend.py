@@ -325,6 +325,7 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"divergence_positions": "midpoint"}, 100),
                                                         (2, 0.02, {"operator_positions": "current"}, 100),
                                                         (2, 0.02, {"operator_positions": "midpoint"}, 100),
+                                                        (2, 0.02, {"density_term_limit": 0.97}, 100),
                                                         (2, 0.02, {"operator_positions": "current",
                                                                    "position_update": "mean_velocity"}, 100),
                                                         (3, 0.03, {"operator_positions": "current",

@@ -523,6 +523,40 @@ def test_the_midpoint_geometry_lies_halfway_along_the_predictor():
         config_from_dict({"numerics": {"operator_positions": "midpoint", "divergence_positions": "midpoint"}})
 
 
+def test_the_density_term_limit_leaves_the_rows_the_surface_cuts_short_to_the_divergence_term():
+    """numerics.density_term_limit: from the same moving state, the PPE source sees n* = n_ref in the fluid rows with
+    n* < limit n_ref and the step's own n* in every other row (the wall rows too), so those rows keep the divergence
+    term alone; the divergence is the same.  Without the option the source sees n* itself."""
+    def build(limit):
+        cfg = config_from_dict({"excitation": {"amplitude": 0.015, "frequency": 1.2},
+                                "numerics": {"dimension": 2, "spacing": 0.03, "dt": 1e-3, "adaptive_dt": False,
+                                             "density_term_limit": limit}})
+        return Simulation(cfg, make_backend("numpy"))
+    moving = build(0.0)
+    for _ in range(150):
+        moving.step()
+    state = moving.state()
+    seen = {}
+    for limit in (0.0, 0.97):
+        sim = build(limit)
+        sim.load_state(state)
+        source = sim.source
+
+        def recording(div, n_star, n_ref, rho, dt, gamma, limit=limit, source=source):
+            seen[limit] = (np.array(div, copy=True), np.array(n_star, copy=True), np.array(n_ref, copy=True))
+            return source(div, n_star, n_ref, rho, dt, gamma)
+        sim.source = recording
+        sim.step()
+        nf = sim.nf
+    (div0, n0_star, ref), (div1, n1_star, _) = seen[0.0], seen[0.97]
+    np.testing.assert_array_equal(div1, div0)
+    cut = n0_star[:nf] < 0.97 * ref[:nf]
+    assert 0 < cut.sum() < nf                      # some rows near the surface, most not
+    np.testing.assert_array_equal(n1_star[:nf][cut], ref[:nf][cut])
+    np.testing.assert_array_equal(n1_star[:nf][~cut], n0_star[:nf][~cut])
+    np.testing.assert_array_equal(n1_star[nf:], n0_star[nf:])
+
+
 def test_the_mean_velocity_update_moves_each_particle_by_the_mean_of_its_two_velocities():
     """numerics.position_update = 'mean_velocity': from the same moving state, one step gives the same velocities as
     'end_velocity' and positions r^n + dt (u^n + u^{n+1}) / 2, that is the end velocity's minus dt (u^{n+1} - u^n) / 2,
