@@ -199,6 +199,11 @@ class NumericsConfig:
                                    "Halves the CG iterations at fine spacings, but compresses the 3D liquid "
                                    "(docs/accuracy.md).",
                                    check=lambda v: v >= 0 or "must be >= 0")
+    zero_pressure_fill_limit: float = _f(0.0, "-", "zero_pressure_fill's virtual neighbours only in the fluid rows "
+                                         "with n* < this times n_ref, the rows the free surface cuts short (0: every "
+                                         "kept row with n* < n_ref, the interior's arrangement deficits too, which pulls "
+                                         "the liquid's pressure down: docs/accuracy.md, 'f1 in 2D converges by a "
+                                         "cancellation').", check=closed_unit)
     surface_share_max: float = _f(0.0, "-", "A fluid particle whose free-surface neighbours carry more than this share "
                                   "of its PPE row's diagonal becomes a free-surface particle too (thin sheets and "
                                   "splashes the detectors miss); 0: off.", check=closed_unit)

@@ -476,11 +476,16 @@ class Simulation:
         Eq. 5's row c sum_j W_ij (P_i - P_j) over the neighbours a particle has; the W it lacks against a full
         neighbourhood, n_ref - n*_i, joins it as neighbours at P = 0, which adds c (n_ref - n*_i) P_i to the diagonal
         and nothing to the source.  n* stands for the Laplacian's kernel sum, which needs the two radii equal
-        (solver.config checks it).
+        (solver.config checks it).  numerics.zero_pressure_fill_limit > 0 keeps the term to the rows with
+        n* < limit n_ref.
         """
-        xp = self.xp
+        xp, n = self.xp, self.cfg.numerics
         c = self.backend.laplacian_coefficient()
-        return (c * self.cfg.numerics.zero_pressure_fill) * xp.maximum(self.n_reference_fluid - n_star_fluid, 0.0) * keep_fluid
+        term = (c * n.zero_pressure_fill) * xp.maximum(self.n_reference_fluid - n_star_fluid, 0.0) * keep_fluid
+        if n.zero_pressure_fill_limit > 0:
+            # only the rows the free surface cuts short: an interior row's deficit is its arrangement's, not a surface
+            term = term * (n_star_fluid < n.zero_pressure_fill_limit * self.n_reference_fluid)
+        return term
 
     def _hard_wall(self, pos, vel):
         """Keep fluid particles wall_clearance l0 inside the tank surface, removing outward normal velocity.

@@ -320,6 +320,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"velocity_filter": 0.05,
                                                                    "velocity_filter_scope": "near_surface"}, 100),
                                                         (2, 0.02, {"zero_pressure_fill": 3.0}, 100),
+                                                        (2, 0.02, {"zero_pressure_fill": 3.0,
+                                                                   "zero_pressure_fill_limit": 0.97}, 100),
                                                         (2, 0.02, {"divergence_wall_velocity": "body"}, 100),
                                                         (2, 0.02, {"divergence_positions": "current"}, 100),
                                                         (2, 0.02, {"divergence_positions": "midpoint"}, 100),

@@ -661,14 +661,17 @@ def _force_jumps_at_surface_changes(numerics):
     return jump[late & changed].mean(), jump[late & ~changed].mean(), changed[late].mean()
 
 
-def test_zero_pressure_fill_adds_the_missing_neighbourhood_at_zero_pressure():
+@pytest.mark.parametrize("limit", [0.0, 0.97])
+def test_zero_pressure_fill_adds_the_missing_neighbourhood_at_zero_pressure(limit):
     """numerics.zero_pressure_fill: the PPE of a step differs from the defaults' only by c theta max(n_ref - n*, 0)
-    on the diagonal of the kept fluid rows (the cut-off neighbourhood as neighbours at P = 0), and nothing in b."""
+    on the diagonal of the kept fluid rows (the cut-off neighbourhood as neighbours at P = 0), and nothing in b;
+    with zero_pressure_fill_limit, only on the rows with n* < limit n_ref."""
     theta = 2.5
     seen = {}
     for fill in (0.0, theta):
         cfg = config_from_dict({"tank": BOX, "excitation": {"amplitude": 0.0},
-                                "numerics": {"dimension": 2, "spacing": 0.02, "t_end": 0.01, "zero_pressure_fill": fill}})
+                                "numerics": {"dimension": 2, "spacing": 0.02, "t_end": 0.01, "zero_pressure_fill": fill,
+                                             "zero_pressure_fill_limit": limit}})
         sim = Simulation(cfg, make_backend("numpy"))
         be, calls = sim.backend, {}
         number_density, ppe_matrix, pcg = be.number_density, be.ppe_matrix, be.pcg
@@ -695,6 +698,10 @@ def test_zero_pressure_fill_adds_the_missing_neighbourhood_at_zero_pressure():
     missing = np.maximum(sim.n_reference_fluid - a["n_star"][:nf], 0.0)
     assert np.count_nonzero(kept & (missing > 0.05 * sim.n_reference_fluid)) > 10, "rows near the surface to test on"
     expected = sim.backend.laplacian_coefficient() * theta * missing * kept
+    if limit > 0:
+        near = a["n_star"][:nf] < limit * sim.n_reference_fluid
+        assert np.count_nonzero(kept & (missing > 0) & ~near) > 10, "interior rows with a deficit, left out"
+        expected = expected * near
     assert np.allclose(b["k_rows"] - a["k_rows"], expected, rtol=1e-12, atol=0.0)
     assert np.array_equal(a["b"], b["b"])
 
