@@ -166,9 +166,9 @@ class NumericsConfig:
     density_term_limit: float = _f(0.0, "-", "The density term (gamma's) only in the fluid rows with n* >= this "
                                    "times n_ref; the others take n* = n_ref, the divergence term alone (0: every row, "
                                    "eq. 7).  The free surface cuts a near-surface row's kernel short, and the term reads "
-                                   "that deficit as an expansion: in 2D it pulls f1 down by 1.2-1.8 points, which "
-                                   "cancels most of a first-order error beneath (docs/accuracy.md, 'f1 in 2D converges "
-                                   "by a cancellation'); an option for studies of that error.", check=closed_unit)
+                                   "that deficit as an expansion, which in 2D cancels most of a first-order f1 error "
+                                   "(docs/accuracy.md, 'f1 in 2D converges by a cancellation'); an option for studies "
+                                   "of that error.", check=closed_unit)
     sound_speed: float = _f(0.0, "sqrt(g h)", "Artificial sound speed of the PPE, in units of sqrt(g h), h the still "
                             "liquid's depth: the fluid rows solve (-lap + k) P = b + k P^n, k = 1/(c dt)^2, i.e. "
                             "DP/Dt = -rho c^2 div u (0: incompressible, eq. 7 as written).", check=non_negative)

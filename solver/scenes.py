@@ -335,11 +335,10 @@ class HorizontalCylinder(Scene):
         there are round(V / l0^D), and every site closer than l0/4 to the surface is moved inward along
         the normal to l0/4.
         """
-        target = int(round(self.liquid_volume() / (l0 ** self.dimension * self.force_scale)))
-        if self.dimension == 3:
-            planes = self.axial_planes(l0)
-            if abs(planes * l0 - self.length) > 1e-9 * l0:   # the lattice's n l0 long liquid (axial_planes)
-                target = int(round(self.liquid_volume() / self.length * planes / l0 ** 2))
+        if self.dimension == 3:      # the section over the lattice's n l0 long liquid (axial_planes)
+            target = int(round(self.liquid_volume() / self.length * self.axial_planes(l0) / l0 ** 2))
+        else:
+            target = int(round(self.liquid_volume() / (l0 ** 2 * self.force_scale)))
         inside = in_liquid & (phi < 0)
         band = np.flatnonzero(in_liquid & (phi >= 0) & (phi < 0.5 * l0))
         extra = band[np.argsort(phi[band], kind="stable")[:max(target - np.count_nonzero(inside), 0)]]
