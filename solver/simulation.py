@@ -327,7 +327,7 @@ class Simulation:
             if self.nu_filter > 0 and n.velocity_filter_scope == "near_surface":
                 # this step's n* at r*, the one step 3 uses (one pair geometry per step)
                 n_star = be.number_density(nb)
-                near = n_star[:nf] < n.velocity_filter_density_limit * self.n_reference_fluid
+                near = self.near_surface_rows(n_star[:nf], n.velocity_filter_density_limit)
             visc, visc_wall = be.viscous_acceleration(nb, self.vel, self.nu, self.nu_filter, near)
             u_star += dt * visc
             pos_star += (dt * dt) * visc
@@ -366,8 +366,8 @@ class Simulation:
         n_source = n_star
         if n.density_term_limit > 0:
             n_source = n_star.copy()
-            ref = self.n_reference[:nf]
-            n_source[:nf] = xp.where(n_star[:nf] >= n.density_term_limit * ref, n_star[:nf], ref)
+            n_source[:nf] = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_limit),
+                                     self.n_reference_fluid, n_star[:nf])
         # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
         k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
 
@@ -470,6 +470,11 @@ class Simulation:
         return {"force": force, "force_momentum": force_momentum, "force_inertial": force_inertial, "moment": moment,
                 "cg_iterations": iters, "cg_residual": res, "dt": dt}
 
+    def near_surface_rows(self, n_star_fluid, limit: float):
+        """The fluid rows the free surface cuts short: n* < limit n_ref (the near-surface velocity filter's scope,
+        density_term_limit and zero_pressure_fill_limit)."""
+        return n_star_fluid < limit * self.n_reference_fluid
+
     def zero_pressure_fill_diagonal(self, n_star_fluid, keep_fluid):
         """numerics.zero_pressure_fill's PPE term, one per fluid row [1/m^2]: c theta max(n_ref - n*_i, 0) on kept rows.
 
@@ -484,7 +489,7 @@ class Simulation:
         term = (c * n.zero_pressure_fill) * xp.maximum(self.n_reference_fluid - n_star_fluid, 0.0) * keep_fluid
         if n.zero_pressure_fill_limit > 0:
             # only the rows the free surface cuts short: an interior row's deficit is its arrangement's, not a surface
-            term = term * (n_star_fluid < n.zero_pressure_fill_limit * self.n_reference_fluid)
+            term = term * self.near_surface_rows(n_star_fluid, n.zero_pressure_fill_limit)
         return term
 
     def _hard_wall(self, pos, vel):
