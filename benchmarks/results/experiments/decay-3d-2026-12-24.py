@@ -35,9 +35,12 @@ for l0 in spacings:
                                 "numerics": {"dimension": 3, "spacing": l0, "dt": 0.1 * l0, "t_end": t_end, "seed": seed, **numerics_extra},
                                 "output": {"interval": 0.005}})
         sim = Simulation(cfg, make_backend(backend))
-        com = []
+        com, com_z = [], []
+        z0 = float(sim.backend.to_host(sim.pos[:sim.nf, 2].mean()))
         t0 = time.perf_counter()
-        run(sim, on_sample=lambda s, series: com.append(float(s.backend.to_host(s.pos[:s.nf, 1].mean()))))
+        # (thirteenth session) the centroid's height as well: a liquid the PPE compresses sinks
+        run(sim, on_sample=lambda s, series: (com.append(float(s.backend.to_host(s.pos[:s.nf, 1].mean()))),
+                                              com_z.append(float(s.backend.to_host(s.pos[:s.nf, 2].mean())))))
         wall = time.perf_counter() - t0
         y = np.array(com)
         t = (np.arange(len(y)) + 1) * cfg.output.interval
@@ -50,7 +53,8 @@ for l0 in spacings:
         row = dict(spacing=l0, seed=seed, tilt=TILT, backend=backend, numerics=numerics_extra, tank_length=TANK["length"], n_fluid=sim.nf, steps=sim.steps, wall_s=wall,
                    ms_per_step=1e3 * wall / max(sim.steps, 1), f1_hz=float(p[2]), f1_linear_hz=f_lin,
                    f1_error=float(p[2]) / f_lin - 1, damping_ratio=float(p[1]), boundary_layer_damping_ratio=zeta_bl,
-                   peak_to_peak_mm=[1e3 * v for v in pp])
+                   peak_to_peak_mm=[1e3 * v for v in pp],
+                   centroid_height_change_mm=1e3 * (float(np.mean(com_z[-int(1 / f_lin / cfg.output.interval):])) - z0))
         rows.append(row)
         print("l0 %g seed %d: %d fluid, f1 %.4f Hz (%+.2f %%), zeta %.2f %% (boundary layers %.3f %%), %.1f ms a step; p-p [mm] %s"
               % (l0, seed, sim.nf, p[2], 100 * row["f1_error"], 100 * p[1], 100 * zeta_bl, row["ms_per_step"],
