@@ -312,6 +312,19 @@ class NumpyBackend:
         return (np.bincount(g.i, t, minlength=nf) + np.bincount(g.j, t, minlength=nf)
                 + np.bincount(gb.i, self._w(gb, "laplacian") * gb.r * gb.r, minlength=nf))
 
+    def laplacian_first_moment(self, nb: Neighbours):
+        """M_i = sum_j W_ij (r_j - r_i) over each fluid particle's fluid and wall neighbours (Laplacian radius), (Nf, D):
+        :func:`solver.operators.first_moment` over both ends of the fluid pairs and the fluid-wall pairs."""
+        nf, d, k = self.nf, self.dim, nb.n_fw
+        g, gb = nb.ff, nb.fb
+        w, wb = self._w(g, "laplacian"), self._w(gb, "laplacian")[:k]
+        out = np.empty((nf, d))
+        for c in range(d):
+            t = w * g.rij[:, c]
+            out[:, c] = (np.bincount(g.i, t, minlength=nf) - np.bincount(g.j, t, minlength=nf)
+                         + np.bincount(gb.i[:k], wb * gb.rij[:k, c], minlength=nf))
+        return out
+
     def wall_moment(self, nb: Neighbours):
         """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours (Laplacian radius) [m], (Nw, D).
 

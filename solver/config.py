@@ -169,6 +169,14 @@ class NumericsConfig:
                                    "that deficit as an expansion, which in 2D cancels most of a first-order f1 error "
                                    "(docs/accuracy.md, 'f1 in 2D converges by a cancellation'); an option for studies "
                                    "of that error.", check=closed_unit)
+    hydrostatic_laplacian_limit: float = _f(0.0, "-", "The fluid rows with n* < this times n_ref take the body "
+                                            "force's hydrostatic field out of eq. 5's Laplacian: the source less "
+                                            "c rho b . M_i, M_i = sum_j W_ij (r_j - r_i) over the row's PPE neighbours "
+                                            "(solver.operators.first_moment), which a support the free surface cuts "
+                                            "short does not cancel; the hydrostatic pressure then solves such a row "
+                                            "as it does a full one (0: off, eq. 5).  Meant with density_term_limit at "
+                                            "the same value (docs/accuracy.md, 'The near-surface rows made exact for "
+                                            "the liquid at rest').", check=closed_unit)
     sound_speed: float = _f(0.0, "sqrt(g h)", "Artificial sound speed of the PPE, in units of sqrt(g h), h the still "
                             "liquid's depth: the fluid rows solve (-lap + k) P = b + k P^n, k = 1/(c dt)^2, i.e. "
                             "DP/Dt = -rho c^2 div u (0: incompressible, eq. 7 as written).", check=non_negative)

@@ -94,6 +94,17 @@ def second_moment(xp, i, r, w, size):
     return scatter_add(xp, i, w * r * r, size)
 
 
+def first_moment(xp, i, rij, w, size, dim):
+    """M_i = sum_j W(r_ij) (r_j - r_i) over the pairs (i, j) listed with i as their first end, (size, D)  [m].
+
+    Zero on a full lattice support.  Where a support is cut short (the free surface) M_i points into the liquid,
+    and eq. 5's sum_j W_ij (phi_j - phi_i) of a linear field phi reads grad phi . M_i instead of 0
+    (``numerics.hydrostatic_laplacian_limit`` takes the hydrostatic field's share of it out of the PPE's rows).
+    ``rij`` is r_j - r_i; pass -rij for pairs whose first end is j.
+    """
+    return xp.stack([scatter_add(xp, i, w * rij[:, k], size) for k in range(dim)], axis=1)
+
+
 def velocity_divergence(xp, i, j, rij, r, w, du, n0, dim):
     """<div u> pair term: D/n0 (u_j - u_i) . (r_j - r_i) / |r_ij|^2 W(r_ij)  [1/s].
 

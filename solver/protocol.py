@@ -150,6 +150,11 @@ class Backend(Protocol):
         """S_i = sum_j W_ij r_ij^2 of each fluid particle over its fluid, wall and dummy neighbours (Laplacian
         radius), (Nf,) [m^2] (:func:`solver.operators.second_moment`); lambda0 n0 on a full lattice support."""
 
+    def laplacian_first_moment(self, nb):
+        """M_i = sum_j W_ij (r_j - r_i) of each fluid particle over its PPE neighbours, fluid and wall (Laplacian
+        radius; not the dummies, which eq. 5's rows do not hold), (Nf, D) [m] (:func:`solver.operators.first_moment`);
+        0 on a full lattice support."""
+
     def wall_moment(self, nb):
         """sum_j W_ij (r_w - r_j) over each wall particle's fluid and wall neighbours (Laplacian radius),
         (Nw, D) [m]."""

@@ -368,6 +368,11 @@ class Simulation:
             n_source = n_star.copy()
             n_source[:nf] = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_limit),
                                      self.n_reference_fluid, n_star[:nf])
+        # numerics.hydrostatic_laplacian_limit: eq. 5's row of the hydrostatic field reads c rho b . M_i where the free
+        # surface cuts the support short (M_i its first moment); the rows n* < limit n_ref take it out of the source
+        hydrostatic_rows = None
+        if n.hydrostatic_laplacian_limit > 0:
+            hydrostatic_rows = self.hydrostatic_laplacian_term(nb, body, n_star[:nf])
         # artificial compressibility: DP/Dt = -rho c^2 div u adds k (P - P^n), k = 1/(c dt)^2, to the fluid rows
         k_c = 1.0 / (self.sound_speed * dt) ** 2 if self.sound_speed > 0 else 0.0
 
@@ -381,6 +386,9 @@ class Simulation:
             b = self.source(div, n_source, self.n_reference, self.rho, dt, gamma) * keep
             if lap_scale is not None:
                 b[:nf] *= lap_scale
+            if hydrostatic_rows is not None:
+                # (after the local coefficient's scaling: the term belongs to the matrix's eq. 5 row)
+                b[:nf] -= hydrostatic_rows * keep[:nf]
             k_rows = k_c
             if k_c:
                 b[:nf] += k_c * self.pressure[:nf] * keep[:nf]
@@ -472,8 +480,23 @@ class Simulation:
 
     def near_surface_rows(self, n_star_fluid, limit: float):
         """The fluid rows the free surface cuts short: n* < limit n_ref (the near-surface velocity filter's scope,
-        density_term_limit and zero_pressure_fill_limit)."""
+        density_term_limit, zero_pressure_fill_limit and hydrostatic_laplacian_limit)."""
         return n_star_fluid < limit * self.n_reference_fluid
+
+    def hydrostatic_laplacian_term(self, nb, body, n_star_fluid):
+        """numerics.hydrostatic_laplacian_limit's share of the fluid rows' source, (Nf,) [Pa/m^2]: c rho b_i . M_i on
+        the rows with n* < limit n_ref, 0 on the others.
+
+        Eq. 5's row c sum_j W_ij (P_j - P_i) of the hydrostatic field P = rho b . r + const reads c rho b . M_i,
+        M_i = sum_j W_ij (r_j - r_i) over the row's PPE neighbours (Backend.laplacian_first_moment): 0 on a full
+        support, but where the free surface cuts the support short M_i points into the liquid and the term is of
+        order rho g / l0.  Taken out of the row (b_i - this), the hydrostatic field solves the cut-short row as a
+        full one, and the liquid need not compress to hold its weight.
+        """
+        xp, be = self.xp, self.backend
+        b = body if body.ndim == 1 else body[:self.nf]
+        term = (self.rho * be.laplacian_coefficient()) * motion.project(xp, be.laplacian_first_moment(nb), b)
+        return term * self.near_surface_rows(n_star_fluid, self.cfg.numerics.hydrostatic_laplacian_limit)
 
     def zero_pressure_fill_diagonal(self, n_star_fluid, keep_fluid):
         """numerics.zero_pressure_fill's PPE term, one per fluid row [1/m^2]: c theta max(n_ref - n*_i, 0) on kept rows.

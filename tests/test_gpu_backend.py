@@ -176,6 +176,8 @@ def test_corrected_gradient_and_shifting_match_numpy(dim):
     cpl_r = ref.dirichlet_coupling(nb_r, keep, p_s)
     assert rel_err(written(cpl_g), cpl_r) <= RTOL and np.abs(cpl_r).max() > 0
     assert rel_err(written(gpu.wall_moment(nb_g)), ref.wall_moment(nb_r)) <= RTOL
+    m_r = ref.laplacian_first_moment(nb_r)
+    assert rel_err(written(gpu.laplacian_first_moment(nb_g)), m_r) <= RTOL and np.abs(m_r).max() > 0
     s_r = ref.laplacian_second_moment(nb_r)
     assert rel_err(written(gpu.laplacian_second_moment(nb_g)), s_r) <= RTOL and s_r.min() > 0
     assert gpu.laplacian_coefficient() == ref.laplacian_coefficient()
@@ -328,6 +330,10 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                         (2, 0.02, {"operator_positions": "current"}, 100),
                                                         (2, 0.02, {"operator_positions": "midpoint"}, 100),
                                                         (2, 0.02, {"density_term_limit": 0.97}, 100),
+                                                        (2, 0.02, {"density_term_limit": 0.97,
+                                                                   "hydrostatic_laplacian_limit": 0.97}, 100),
+                                                        (3, 0.03, {"density_term_limit": 0.97,
+                                                                   "hydrostatic_laplacian_limit": 0.97}, 100),
                                                         (2, 0.02, {"operator_positions": "current",
                                                                    "position_update": "mean_velocity"}, 100),
                                                         (3, 0.03, {"operator_positions": "current",

@@ -558,6 +558,37 @@ def test_laplacian_second_moment_matches_its_definition(dim):
     assert s_lattice == pytest.approx(n0 * lam, rel=1e-12)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_laplacian_first_moment_matches_its_definition(dim):
+    """M_i = sum_j W_ij (r_j - r_i) (numerics.hydrostatic_laplacian_limit) of NumpyBackend against
+    solver.operators.first_moment over fresh pair lists of a disordered scene (fluid and wall neighbours, not the
+    dummies, as eq. 5's rows hold them), and 0 for a particle with a full lattice support."""
+    rng = np.random.default_rng(SEED + 30 * dim)
+    sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nf, nw = sim.nf, sim.nw
+    nb = be.neighbours(pos)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    re = be.s.radii["laplacian"]
+    w, wb = be.kernel(r, re), be.kernel(rb, re)
+    wall = bj < nw
+    ref = (ops.first_moment(np, i, rij, w, nf, dim) + ops.first_moment(np, j, -rij, w, nf, dim)
+           + ops.first_moment(np, bi[wall], rib[wall], wb[wall], nf, dim))
+    got = be.laplacian_first_moment(nb)
+    assert got.shape == (nf, dim)
+    _close(got, ref)
+    assert np.abs(ref).max() > 0.2 * be.s.n0["laplacian"] * sim.l0, "the surface rows' moments are a share of n0 l0"
+    # on the lattice the support is symmetric: M_i = 0
+    l0 = 0.01
+    axes = [np.arange(-4, 5) * l0] * dim
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
+    d = lattice - lattice[centre]
+    dist = np.linalg.norm(d, axis=1)
+    others = dist > 0
+    m = ops.first_moment(np, np.zeros(others.sum(), int), d[others], KERNELS["tian_wan"](dist[others], 2.1 * l0), 1, dim)
+    assert np.abs(m).max() < 1e-15
+
+
 def test_surface_blend_weight():
     """numerics.surface_blend's weight: 0 at and above blend n0, rising linearly to its cap at beta n0."""
     from solver.surface import SURFACE_BLEND_MAX, surface_blend_weight

@@ -557,6 +557,37 @@ def test_the_density_term_limit_leaves_the_rows_the_surface_cuts_short_to_the_di
     np.testing.assert_array_equal(n1_star[nf:], n0_star[nf:])
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_hydrostatic_laplacian_limit_makes_the_hydrostatic_field_solve_the_cut_short_rows(dim):
+    """numerics.hydrostatic_laplacian_limit: on a disordered liquid (after a forced run), the term the option takes
+    out of a fluid row is eq. 5's Laplacian of the hydrostatic field rho b . r over that row's PPE neighbours
+    (fluid and wall: A P less the Dirichlet neighbours' share, from the backend's own matrix), in the rows with
+    n* < limit n_ref, and 0 in the others; and the cut-short rows are where eq. 5 misses it (of order rho g / l0)."""
+    l0 = 0.02 if dim == 3 else 0.01
+    cfg = config_from_dict({"tank": {"shape": "box", "length": 0.2, "width": 0.1, "height": 0.16, "fill": 0.6},
+                            "excitation": {"amplitude": 0.01, "frequency": 2.0},
+                            "numerics": {"dimension": dim, "spacing": l0, "dt": 1e-3, "t_end": 0.1,
+                                         "hydrostatic_laplacian_limit": 0.97}})
+    sim = Simulation(cfg, make_backend("numpy"))
+    run(sim)
+    be, nf = sim.backend, sim.nf
+    nb = be.neighbours(sim.pos)
+    body = np.asarray(sim._body_fields(sim.kinematics(sim.t), sim.pos, sim.vel)[0])
+    n_star = be.number_density(nb)[:nf]
+    term = sim.hydrostatic_laplacian_term(nb, body, n_star)
+    # the hydrostatic field on every PPE unknown (fluid and wall), and eq. 5's rows of it with every row kept
+    p_hydro = sim.rho * np.concatenate([sim.pos, be.boundary_positions[:sim.nw]]) @ body
+    keep = np.ones(nf + sim.nw, bool)
+    a, _ = be.ppe_matrix(nb, keep)
+    lap = -(a @ p_hydro)[:nf]                 # c sum_j W_ij (P_j - P_i) over fluid and wall neighbours
+    cut = n_star < 0.97 * sim.n_reference_fluid
+    assert 0 < cut.sum() < nf
+    np.testing.assert_allclose(term[cut], lap[cut], rtol=1e-10, atol=1e-10 * np.abs(lap).max())
+    assert np.all(term[~cut] == 0.0)
+    g = np.linalg.norm(body)
+    assert np.median(np.abs(lap[cut])) > 0.5 * sim.rho * g / l0     # what eq. 5 reads where the support is cut
+
+
 def test_the_mean_velocity_update_moves_each_particle_by_the_mean_of_its_two_velocities():
     """numerics.position_update = 'mean_velocity': from the same moving state, one step gives the same velocities as
     'end_velocity' and positions r^n + dt (u^n + u^{n+1}) / 2, that is the end velocity's minus dt (u^{n+1} - u^n) / 2,

@@ -586,3 +586,38 @@ extern "C" __global__ void laplacian_second_moment(const real* __restrict__ pos,
     }
     out[i] = s;
 }
+
+// M_i = sum_j W_l(r_ij) (r_j - r_i) over the PPE neighbours of each fluid particle: fluid and wall, not the dummies
+// (Backend.laplacian_first_moment in solver/protocol.py; solver.operators.first_moment)
+extern "C" __global__ void laplacian_first_moment(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                                  const int nf, const int nw, const real rmax2, const real re_l,
+                                                  real* __restrict__ out) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= nf) return;
+    const real* pi = pos + (long long)i * DIM;
+    real m[DIM];
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) m[k] = 0;
+    for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, pos + (long long)ff_idx[q] * DIM, d);
+        if (r2 < rmax2) {
+            const real w = weight(sqrt(r2), re_l);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) m[k] += w * d[k];
+        }
+    }
+    for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
+        const int b = fb_idx[q];
+        if (b >= nw) continue;
+        real d[DIM];
+        const real r2 = diff_r2(pi, bpos + (long long)b * DIM, d);
+        if (r2 < rmax2) {
+            const real w = weight(sqrt(r2), re_l);
+#pragma unroll
+            for (int k = 0; k < DIM; ++k) m[k] += w * d[k];
+        }
+    }
+#pragma unroll
+    for (int k = 0; k < DIM; ++k) out[(long long)i * DIM + k] = m[k];
+}
