@@ -36,7 +36,7 @@ numerics_extra = json.loads(sys.argv[8]) if len(sys.argv) > 8 else {}
 # NUMERICS_JSON may also name tables: {"fluid": {"viscosity": 0.0}, "numerics": {...}}
 tables_extra = {k: numerics_extra.pop(k) for k in ("fluid",) if k in numerics_extra}
 numerics_extra = numerics_extra.pop("numerics", numerics_extra)
-G, LENGTH, HEIGHT = 9.81, 0.47, 0.47
+G, LENGTH, HEIGHT = 9.81, 0.47, float(os.environ.get("BOX_HEIGHT", 0.47))   # (thirteenth session) BOX_HEIGHT [m], half full
 k = math.pi / LENGTH
 f_lin = math.sqrt(G * k * math.tanh(k * 0.5 * HEIGHT)) / (2 * math.pi)
 zeta_given = json.loads(os.environ.get("ZETA_BL", "{}"))
@@ -63,7 +63,7 @@ for width in widths:
         t = (np.arange(len(y)) + 1) * cfg.output.interval
 
         f_fit, zeta_fit = fit_damped_sine(t, y, f_lin)
-        row = dict(dimension=dim, spacing=l0, width=width, seed=seed, backend=backend, numerics=numerics_extra,
+        row = dict(dimension=dim, spacing=l0, width=width, height=HEIGHT, seed=seed, backend=backend, numerics=numerics_extra,
                    tables=tables_extra, patches=os.environ.get("PATCHES", ""),
                    reference_split=os.environ.get("REFERENCE_SPLIT", ""),
                    wall_repulsion=os.environ.get("WALL_REPULSION", ""),
