@@ -3,7 +3,7 @@
 of wall-clock time, so that a run longer than one device call (l0 = 0.005: about 650 k fluid particles, 16,000 steps)
 goes on from where the last call stopped.  After each chunk the simulation's state, its series and the centroid
 samples go to OUT.resume.pkl; the row goes to OUT (JSON) when t_end is reached.  Run it again with the same arguments
-to continue.
+to continue.  SLIM_STATE=1 leaves the neighbour list's reference out of the state (a third smaller).
 usage (repository root): python decay-3d-resumable-2026-12-25.py BACKEND OUT.json L0 SEED T_END CHUNK_S [NUMERICS_JSON]"""
 import json
 import os
@@ -61,8 +61,13 @@ print(f"t = {sim.t:.3f} s, {sim.steps - steps_before} steps in {time.perf_counte
       flush=True)
 if sim.t < t_end - 1e-9:
     tmp = resume + ".tmp"
+    state = sim.state()
+    if os.environ.get("SLIM_STATE") == "1":
+        # the neighbour list's reference taken as the positions themselves (pickled once): a fresh list on resume,
+        # the same pairs within r_max, a third less to carry (the sums' order may change: rounding, not bit for bit)
+        state["neighbour_reference"] = state["positions"]
     with open(tmp, "wb") as fh:
-        pickle.dump({"state": sim.state(), "series": series, "com": com, "com_z": com_z, "z0": z0, "wall_s": wall}, fh)
+        pickle.dump({"state": state, "series": series, "com": com, "com_z": com_z, "z0": z0, "wall_s": wall}, fh)
     os.replace(tmp, resume)
     print(f"saved {resume}; run again to continue", flush=True)
     sys.exit(0)
