@@ -117,6 +117,24 @@ def test_3d_liquid_at_rest_keeps_its_volume():
     assert -fz == pytest.approx(weight, rel=0.015), f"wall force {fz:.2f} N, weight {weight:.2f} N"
 
 
+def test_3d_liquid_at_rest_keeps_its_volume_with_the_near_surface_rows_exact():
+    """numerics.hydrostatic_laplacian_limit with density_term_limit, both 0.97: the box of
+    test_3d_liquid_at_rest_keeps_its_volume holds its centroid within 0.08 % and its weight within 0.15 % (the
+    bounds take in three seeds over 1.5 s: at most -0.061 % and +0.105 %).  The defaults read -0.15 / -0.14 % and
+    -0.25 / -0.26 % (seeds 12345 / 1), either option alone +0.26 % (the density term out) or -0.32 % (the
+    hydrostatic term alone) in the centroid, and the pair -0.026 / -0.003 % and -0.019 / -0.022 %
+    (docs/accuracy.md, 'The near-surface rows made exact for the liquid at rest')."""
+    box = {"shape": "box", "length": 0.2, "width": 0.2, "height": 0.2, "fill": 0.5}
+    sim, a = run_case(box, numerics={"dimension": 3, "spacing": 0.0125, "dt": 1.25e-3, "t_end": 1.0,
+                                     "density_term_limit": 0.97, "hydrostatic_laplacian_limit": 0.97})
+    depth = sim.scene.fill_depth
+    centroid = float(np.asarray(sim.backend.to_host(sim.pos))[:, -1].mean()) - (sim.scene.z_fill - depth)
+    assert centroid == pytest.approx(depth / 2, rel=8e-4), f"centroid {centroid * 1e3:.3f} mm of {depth * 500:.3f} mm"
+    weight = RHO * G * sim.scene.liquid_volume()
+    fz = a["force"][a["time"] > 0.5, 2].mean()
+    assert -fz == pytest.approx(weight, rel=1.5e-3), f"wall force {fz:.3f} N, weight {weight:.3f} N"
+
+
 def test_velocity_filter_settles_the_liquid_at_rest():
     """numerics.velocity_filter = 0.1 (a viscosity on the fluid pairs only, 3.1e-4 m^2/s at l0 = 0.01): the box
     left at rest for 4 s is under the accuracy issue's bound of 0.01 sqrt(g h) rms over 3-4 s.  Without the
