@@ -485,7 +485,7 @@ class Simulation:
 
     def hydrostatic_laplacian_term(self, nb, body, n_star_fluid):
         """numerics.hydrostatic_laplacian_limit's share of the fluid rows' source, (Nf,) [Pa/m^2]: c rho b_i . M_i on
-        the rows with n* < limit n_ref, 0 on the others.
+        the rows with n* < limit n_ref, 0 on the others (``body``: the fluid's body force, (D,) or (Nf, D)).
 
         Eq. 5's row c sum_j W_ij (P_j - P_i) of the hydrostatic field P = rho b . r + const reads c rho b . M_i,
         M_i = sum_j W_ij (r_j - r_i) over the row's PPE neighbours (Backend.laplacian_first_moment): 0 on a full
@@ -494,8 +494,7 @@ class Simulation:
         full one, and the liquid need not compress to hold its weight.
         """
         xp, be = self.xp, self.backend
-        b = body if body.ndim == 1 else body[:self.nf]
-        term = (self.rho * be.laplacian_coefficient()) * motion.project(xp, be.laplacian_first_moment(nb), b)
+        term = (self.rho * be.laplacian_coefficient()) * motion.project(xp, be.laplacian_first_moment(nb), body)
         return term * self.near_surface_rows(n_star_fluid, self.cfg.numerics.hydrostatic_laplacian_limit)
 
     def zero_pressure_fill_diagonal(self, n_star_fluid, keep_fluid):
