@@ -579,7 +579,7 @@ def test_the_density_term_limit_leaves_the_rows_the_surface_cuts_short_to_the_di
 def test_the_hydrostatic_laplacian_limit_makes_the_hydrostatic_field_solve_the_cut_short_rows(dim):
     """numerics.hydrostatic_laplacian_limit: on a disordered liquid (after a forced run), the term the option takes
     out of a fluid row is eq. 5's Laplacian of the hydrostatic field rho b . r over that row's PPE neighbours
-    (fluid and wall: A P less the Dirichlet neighbours' share, from the backend's own matrix), in the rows with
+    (fluid and wall: -A P from the backend's own matrix with every row kept), in the rows with
     n* < limit n_ref, and 0 in the others; and the cut-short rows are where eq. 5 misses it (of order rho g / l0)."""
     l0 = 0.02 if dim == 3 else 0.01
     cfg = config_from_dict({"tank": {"shape": "box", "length": 0.2, "width": 0.1, "height": 0.16, "fill": 0.6},
