@@ -304,9 +304,8 @@ class HorizontalCylinder(Scene):
         the planes are centred on the tank, each end cap's wall layer taking half the difference (its distance
         from the last fluid plane stays l0), and the section is filled as in 2D (:meth:`_fill_curved_edge`), so
         that the level is the rest level whatever L / l0 is.  (Anchored at one cap with the volume forced to
-        L A, the other cap took the whole difference, and the fill took the missing liquid from the band of sites
-        nearest the surface, the far cap's first: at L = 0.235 m, l0 = 0.01 it put 652 particles a quarter spacing
-        from that cap's wall layer, and each plane held 858 particles against the section's 867.)
+        L A, the other cap took the whole difference and the fill crowded that cap: docs/validation.md, the
+        twelfth session's correction.)
         """
         return max(1, int(round(self.length / l0)))
 
