@@ -179,7 +179,7 @@ def lattice_constants(kernel: str, re: float, l0: float, dim: int):
 RELAXED_DENSITY_RATIO = {("tian_wan", 2.1, 2): 1.00509, ("tian_wan", 2.1, 3): 0.98615}
 
 RELAXATION_BOX = {2: 24, 3: 10}      # lattice sites along each side of the periodic box
-RELAXATION_ITERATIONS = 500          # shifting iterations (the ratio still drifts by 0.1 % per further 500)
+RELAXATION_ITERATIONS = 500          # shifting iterations (it goes on falling past them: relaxation_history)
 RELAXATION_SHIFTING = (0.1, 0.1)     # numerics.shifting_coefficient A and shifting_max [l0]: the defaults'
 
 
@@ -202,6 +202,13 @@ def relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int, *, use_table
 
 @functools.lru_cache(maxsize=None)
 def _relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int) -> float:
+    return relaxation_history(kernel, re_over_l0, dim, (RELAXATION_ITERATIONS,))[RELAXATION_ITERATIONS]
+
+
+def relaxation_history(kernel: str, re_over_l0: float, dim: int, marks) -> dict[int, float]:
+    """{iterations: n / n0}  [-]: :func:`relaxed_density_ratio`'s periodic relaxation, its mean kernel sum over
+    the lattice's n0 after each number of shifting iterations in ``marks`` (0: the jittered lattice), to see how
+    far the arrangement goes on relaxing past RELAXATION_ITERATIONS."""
     from scipy.spatial import cKDTree
 
     m = RELAXATION_BOX[dim]
@@ -223,10 +230,16 @@ def _relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int) -> float:
     x = (lattice + np.random.default_rng(0).uniform(-0.25, 0.25, lattice.shape)) % side
     coefficient, max_shift = RELAXATION_SHIFTING
     interior_normal, interior = np.zeros_like(x), np.zeros(len(x))     # no free surface in a periodic box
-    for _ in range(RELAXATION_ITERATIONS):
+    marks = sorted(set(int(k) for k in marks))
+    out = {}
+    for it in range(marks[-1] + 1):
+        if it in marks:
+            out[it] = float(density_and_gradient_of_one(x)[0].mean() / n0)
+        if it == marks[-1]:
+            break
         _, grad_one = density_and_gradient_of_one(x)
         x = (x + shifting_displacement(np, grad_one, interior_normal, interior, coefficient, 1.0, max_shift)) % side
-    return float(density_and_gradient_of_one(x)[0].mean() / n0)
+    return out
 
 
 def moment_matrix(xp, targets, rij, r, w, n0, dim, size):
