@@ -3,7 +3,8 @@
 of wall-clock time, so that a run longer than one device call (l0 = 0.005: about 650 k fluid particles, 16,000 steps)
 goes on from where the last call stopped.  After each chunk the simulation's state, its series and the centroid
 samples go to OUT.resume.pkl; the row goes to OUT (JSON) when t_end is reached.  Run it again with the same arguments
-to continue.  SLIM_STATE=1 leaves the neighbour list's reference out of the state (a third smaller).
+to continue.  SLIM_STATE=1 leaves the neighbour list's reference out of the state (a third smaller); SAVE_CENTROID=1
+(fourteenth session) puts the centroid's y samples into the row; TANK_LENGTH [m] (default 0.94) the tank's length.
 usage (repository root): python decay-3d-resumable-2026-12-25.py BACKEND OUT.json L0 SEED T_END CHUNK_S [NUMERICS_JSON]"""
 import json
 import os
@@ -81,6 +82,8 @@ row = dict(spacing=l0, seed=seed, tilt=TILT, backend=backend, numerics=numerics_
            f1_hz=f_fit, f1_linear_hz=f_lin, f1_error=f_fit / f_lin - 1, damping_ratio=zeta_fit,
            boundary_layer_damping_ratio=zeta_bl, peak_to_peak_mm=[1e3 * v for v in pp],
            centroid_height_change_mm=1e3 * (float(np.mean(com_z[-int(period / cfg.output.interval):])) - z0))
+if os.environ.get("SAVE_CENTROID") == "1":    # (fourteenth session) the centroid's y every 5 ms, for refits
+    row["centroid_y_m"] = [float(v) for v in y]
 json.dump({"benchmark": "decay-3d", "rows": [row]}, open(out, "w"), indent=1)
 if os.path.exists(resume):
     os.remove(resume)
