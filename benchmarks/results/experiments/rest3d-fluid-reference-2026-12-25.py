@@ -3,7 +3,7 @@
 fluid-reference-boundary-2026-12-25.py (PATCHES): the centroid, the vertical wall force (after 0.5 s), the mean
 height of the bottom row above the bottom and the mean distance of the side rows from the side walls, in l0 (0.5 on
 the lattice), and n*/n_ref of the fluid rows by distance from the nearest wall, at the end.
-usage (repository root): [PATCHES=...] python rest3d-fluid-reference-2026-12-25.py OUT.json SEED[,SEED...] [T_END] [NUMERICS_JSON]"""
+usage (repository root): [PATCHES=...] [L0=...] python rest3d-fluid-reference-2026-12-25.py OUT.json SEED[,SEED...] [T_END] [NUMERICS_JSON]"""
 import json
 import os
 import sys
@@ -23,7 +23,8 @@ seeds = [int(s) for s in sys.argv[2].split(",")]
 t_end = float(sys.argv[3]) if len(sys.argv) > 3 else 1.5
 extra = json.loads(sys.argv[4]) if len(sys.argv) > 4 else {}
 rows = json.load(open(out))["rows"] if os.path.exists(out) else []
-L, W, l0 = 0.2, 0.2, 0.0125
+L, W = 0.2, 0.2
+l0 = float(os.environ.get("L0", 0.0125))           # (fourteenth session) L0 [m], default 0.0125
 for seed in seeds:
     cfg = config_from_dict({"tank": {"shape": "box", "length": L, "width": W, "height": 0.2, "fill": 0.5},
                             "excitation": {"amplitude": 0.0},
@@ -49,7 +50,7 @@ for seed in seeds:
     inner = dz < depth - 3 * l0                       # away from the free surface
     bands = {f"{k}-{k + 1} l0": float(n_star[inner & (dwall >= k * l0) & (dwall < (k + 1) * l0)].mean()) for k in range(4)}
     bands["interior"] = float(n_star[inner & (dwall >= 4 * l0)].mean())
-    rows.append(dict(patches=os.environ.get("PATCHES", ""), numerics=extra, seed=seed, t_end=t_end,
+    rows.append(dict(patches=os.environ.get("PATCHES", ""), numerics=extra, seed=seed, t_end=t_end, spacing=l0,
                      centroid_error=centroid, wall_force_error=-fz / weight - 1, bottom_row_l0=bottom_row,
                      side_rows_l0=side_rows, n_over_nref_by_wall_distance=bands))
     print(json.dumps(rows[-1]), flush=True)
