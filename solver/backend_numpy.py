@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from . import operators as ops
-from .operators import floor_tiny, jacobi_pcg
+from .operators import floor_tiny, jacobi_pcg, wendland_density
 from .protocol import StaticSetup, register_backend
 from .static_walls import host_dtype, static_walls
 from .gradients import CORRECTION_MIN_DET, GRADIENT_MODELS, wall_repulsion_along_normal
@@ -209,6 +209,10 @@ class NumpyBackend:
                + np.bincount(nb.fb.i, wb, minlength=nf))
         n_w = self.wall_static_density + np.bincount(nb.fb.j[:k], wb[:k], minlength=nw)
         return np.concatenate([n_f, n_w])
+
+    def wendland_density(self, nb: Neighbours, support: float):
+        """rho_W of fluid particles, shape (Nf,): fluid pairs and fluid-boundary pairs, the particle included."""
+        return wendland_density(np, nb.ff.i, nb.ff.j, nb.ff.r, nb.fb.i, nb.fb.r, support, self.nf)
 
     def f_vector_norm(self, nb: Neighbours):
         """|F| (eq. 8) of each fluid particle, over fluid, wall and dummy neighbours.

@@ -157,6 +157,15 @@ class NumericsConfig:
                                 "compresses it by 1.3 %, 'lattice' in 2D, where it keeps the square lattice's n0 "
                                 "(measured in docs/accuracy.md).", choices=("auto", "lattice", "relaxed"))
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
+    density_term_estimate: str = _f("number_density", "-", "The density that the PPE source's density term reads in "
+                                    "the fluid rows: 'number_density' (eq. 6's n*, the reference) or 'wendland' (a "
+                                    "Wendland C2 sum of support re_density_term, the particle included, over its "
+                                    "value on the relaxed arrangement, times n_ref: an arrangement's disorder moves "
+                                    "it far less than n*); see solver.ppe.DENSITY_ESTIMATES.  The surface thresholds "
+                                    "and wall rows keep n*.")
+    re_density_term: float = _f(2.1, "l0", "Support of the density term's Wendland sum (density_term_estimate = "
+                                "'wendland'); at most the largest effective radius, whose pairs it sums.",
+                                check=positive)
     gamma: float = _f(0.01, "-", "Weight gamma of the number-density term in the mixed source (eq. 7), per step "
                       "(used when density_relaxation_time = 0).", check=closed_unit)
     density_relaxation_time: float = _f(0.0, "s", "Time scale of the number-density term: gamma = dt / this in every "
@@ -489,6 +498,7 @@ def _check_cross(cfg: CaseConfig) -> None:
         motion.read_motion_file(e.motion_file)
     for key, registry in (("numerics.kernel", kernels.KERNELS), ("numerics.gradient_model", gradients.GRADIENT_MODELS),
                           ("numerics.ppe_source", ppe.PPE_SOURCES),
+                          ("numerics.density_term_estimate", ppe.DENSITY_ESTIMATES),
                           ("numerics.surface_detector", surface.SURFACE_DETECTORS),
                           ("numerics.boundary_model", boundary.BOUNDARY_MODELS),
                           ("numerics.stabiliser", stabilisers.STABILISERS),
@@ -516,6 +526,10 @@ def _check_cross(cfg: CaseConfig) -> None:
     if n.zero_pressure_fill > 0 and n.re_laplacian != n.re_number_density:
         raise ConfigError(f"numerics.zero_pressure_fill: takes the Laplacian's missing neighbourhood from n*, so it needs "
                           f"re_laplacian = re_number_density (here {n.re_laplacian} and {n.re_number_density})")
+    if n.density_term_estimate != "number_density" and n.re_density_term > max(n.re_number_density, n.re_gradient,
+                                                                               n.re_laplacian) + 1e-12:
+        raise ConfigError(f"numerics.re_density_term: {n.re_density_term} l0 reaches past the largest effective radius "
+                          f"({max(n.re_number_density, n.re_gradient, n.re_laplacian)} l0), whose pairs it sums")
     if n.surface_blend > 0 and n.surface_blend <= n.beta:
         raise ConfigError(f"numerics.surface_blend: {n.surface_blend} must lie above numerics.beta = {n.beta} "
                           f"(set it above beta, or to 0 to turn the blend off)")

@@ -55,6 +55,19 @@ def tian_wan_smooth_kernel(r, re, xp=None):
     return w * (r < re)
 
 
+def wendland_c2(r, h, xp=None):
+    """Wendland's C2 function of support h, scaled to 1 at r = 0: W = (1 - q)^4 (1 + 4 q), q = r / h < 1.
+
+    Not one of MPS's weight functions (not in KERNELS): the smooth density estimate that
+    numerics.density_term_estimate = 'wendland' sums (:func:`solver.operators.wendland_density`).
+    Smooth to its second derivative and flat at r = 0, so that a particle's sum depends on its neighbours'
+    distances much less than eq. 3's sum does at the same density.  Dimensionless.
+    """
+    q = r / h
+    q = q * (q < 1.0) + 1.0 * (q >= 1.0)
+    return (1.0 - q) ** 4 * (1.0 + 4.0 * q)
+
+
 def kernel_code(name: str) -> int:
     """Integer id of a kernel for the CUDA kernels (``KERNEL_ID`` in mps_common.cuh)."""
     return KERNELS[name].code

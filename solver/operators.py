@@ -50,6 +50,31 @@ def particle_number_density(xp, i, j, w, size):
     return scatter_add(xp, i, w, size) + scatter_add(xp, j, w, size)
 
 
+def wendland_density(xp, i, j, r, bi, rb, support, size):
+    """rho_W,i = 1 + sum_{j != i} W_C2(|r_ij|, h)  [-] over fluid pairs (i, j, r) and fluid-boundary pairs
+    (bi, rb), h = ``support`` [m]: a smooth density estimate, the particle itself included
+    (:func:`solver.kernels.wendland_c2`; numerics.density_term_estimate = 'wendland').
+
+    On any arrangement that is uniform on the scale of h it reads rho l0^D times the lattice's sum; the
+    arrangement's order moves it far less than eq. 6's n (docs/accuracy.md).
+    """
+    from .kernels import wendland_c2
+
+    return 1.0 + particle_number_density(xp, i, j, wendland_c2(r, support), size) + scatter_add(
+        xp, bi, wendland_c2(rb, support), size)
+
+
+def wendland_lattice_sum(support_over_l0: float, dim: int) -> float:
+    """The Wendland sum of :func:`wendland_density` of a fully surrounded particle of the cubic lattice, l0 = 1."""
+    from .kernels import wendland_c2
+
+    k = math.ceil(support_over_l0) + 1
+    ax = np.arange(-k, k + 1, dtype=float)
+    grid = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
+    r = np.linalg.norm(grid, axis=1)
+    return float(wendland_c2(r, float(support_over_l0)).sum())
+
+
 def f_vector(xp, i, j, rij, r, w, n0, dim, size):
     """Eq. (8): F_i = D/n0 sum_j (r_i - r_j) / |r_ij| W(r_ij)  [-], the free-surface indicator vector.
 
@@ -177,6 +202,8 @@ def lattice_constants(kernel: str, re: float, l0: float, dim: int):
 # the relaxed arrangement's n / n0 of the defaults' weight function and radius, as relaxed_density_ratio computes
 # them (tests/test_operators.py recomputes these): a table, so that no simulation pays the relaxation at setup
 RELAXED_DENSITY_RATIO = {("tian_wan", 2.1, 2): 1.00509, ("tian_wan", 2.1, 3): 0.98615}
+# the same arrangement's Wendland sum (wendland_density, support h in l0) over the lattice's: (kernel, re, h, dim)
+RELAXED_WENDLAND_RATIO = {("tian_wan", 2.1, 2.1, 2): 1.00044, ("tian_wan", 2.1, 2.1, 3): 1.00347}
 
 RELAXATION_BOX = {2: 24, 3: 10}      # lattice sites along each side of the periodic box
 RELAXATION_ITERATIONS = 500          # shifting iterations (it goes on falling past them: relaxation_history)
@@ -205,10 +232,29 @@ def _relaxed_density_ratio(kernel: str, re_over_l0: float, dim: int) -> float:
     return relaxation_history(kernel, re_over_l0, dim, (RELAXATION_ITERATIONS,))[RELAXATION_ITERATIONS]
 
 
-def relaxation_history(kernel: str, re_over_l0: float, dim: int, marks) -> dict[int, float]:
+def relaxed_wendland_ratio(kernel: str, re_over_l0: float, support_over_l0: float, dim: int, *,
+                           use_table: bool = True) -> float:
+    """rho_W,relaxed / rho_W,lattice  [-]: :func:`wendland_density` (support in l0) over the arrangement of
+    :func:`relaxed_density_ratio`, over its sum on the lattice: the reference of the density term's Wendland
+    estimate where the density reference is 'relaxed'."""
+    key = (kernel, round(float(re_over_l0), 6), round(float(support_over_l0), 6), int(dim))
+    if use_table and RELAXED_WENDLAND_RATIO.get(key) is not None:
+        return RELAXED_WENDLAND_RATIO[key]
+    return _relaxed_wendland_ratio(*key)
+
+
+@functools.lru_cache(maxsize=None)
+def _relaxed_wendland_ratio(kernel: str, re_over_l0: float, support_over_l0: float, dim: int) -> float:
+    return relaxation_history(kernel, re_over_l0, dim, (RELAXATION_ITERATIONS,),
+                              wendland_support=support_over_l0)[RELAXATION_ITERATIONS]
+
+
+def relaxation_history(kernel: str, re_over_l0: float, dim: int, marks, *,
+                       wendland_support: float | None = None) -> dict[int, float]:
     """{iterations: n / n0}  [-]: :func:`relaxed_density_ratio`'s periodic relaxation, its mean kernel sum over
     the lattice's n0 after each number of shifting iterations in ``marks`` (0: the jittered lattice), to see how
-    far the arrangement goes on relaxing past RELAXATION_ITERATIONS."""
+    far the arrangement goes on relaxing past RELAXATION_ITERATIONS.  With ``wendland_support`` (in l0) the
+    value recorded is instead the mean :func:`wendland_density` over its lattice sum."""
     from scipy.spatial import cKDTree
 
     m = RELAXATION_BOX[dim]
@@ -217,6 +263,16 @@ def relaxation_history(kernel: str, re_over_l0: float, dim: int, marks) -> dict[
     lattice = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
     kern, re = KERNELS[kernel], float(re_over_l0)
     n0 = lattice_constants(kernel, re, 1.0, dim)[0]
+
+    def wendland_mean(x):
+        h = float(wendland_support)
+        pairs = cKDTree(x, boxsize=side).query_pairs(h, output_type="ndarray")
+        rij = x[pairs[:, 1]] - x[pairs[:, 0]]
+        rij -= side * np.round(rij / side)
+        none = np.zeros(0, dtype=np.int64)
+        rho = wendland_density(np, pairs[:, 0], pairs[:, 1], np.linalg.norm(rij, axis=1), none, np.zeros(0), h,
+                               len(x))
+        return float(rho.mean() / wendland_lattice_sum(h, dim))
 
     def density_and_gradient_of_one(x):
         pairs = cKDTree(x, boxsize=side).query_pairs(re, output_type="ndarray")
@@ -234,7 +290,8 @@ def relaxation_history(kernel: str, re_over_l0: float, dim: int, marks) -> dict[
     out = {}
     for it in range(marks[-1] + 1):
         if it in marks:
-            out[it] = float(density_and_gradient_of_one(x)[0].mean() / n0)
+            out[it] = (wendland_mean(x) if wendland_support is not None
+                       else float(density_and_gradient_of_one(x)[0].mean() / n0))
         if it == marks[-1]:
             break
         _, grad_one = density_and_gradient_of_one(x)

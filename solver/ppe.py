@@ -10,6 +10,27 @@ from __future__ import annotations
 from .registry import registry
 
 PPE_SOURCES, register_source = registry()
+# what the density term reads as the fluid rows' density, in number-density units (numerics.density_term_estimate):
+# estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support) -> (Nf,)
+DENSITY_ESTIMATES, register_density_estimate = registry()
+
+
+@register_density_estimate("number_density")
+def number_density_estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support):
+    """Eq. 7 as written: the density term reads eq. 6's n* itself."""
+    return n_star_fluid
+
+
+@register_density_estimate("wendland")
+def wendland_estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support):
+    """n_ref rho_W / rho_W,ref: the density from a smooth Wendland C2 sum over the same pairs
+    (Backend.wendland_density, :func:`solver.operators.wendland_density`), in n* units.
+
+    eq. 6's kernel sum at a fixed density falls as the arrangement disorders (the 3D liquid at rest: 0.988 ->
+    0.984 of the lattice's per unit density over 2 s), and a density term that holds it at a fixed reference
+    compresses the liquid by as much; the smooth sum moves a fraction of that (docs/accuracy.md).
+    """
+    return n_reference_fluid * backend.wendland_density(nb, support) / wendland_reference
 
 
 @register_source("mixed")

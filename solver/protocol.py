@@ -104,6 +104,10 @@ class Backend(Protocol):
         """n*_i = sum_j W(r_ij) (number-density radius) of fluid and wall rows, (Nf + Nw,) [-]
         (:func:`solver.operators.particle_number_density`)."""
 
+    def wendland_density(self, nb, support: float):
+        """rho_W,i = 1 + sum_j W_C2(r_ij, support) over fluid and boundary neighbours, (Nf,) [-]: the density
+        term's smooth estimate (:func:`solver.operators.wendland_density`; support [m] <= the largest radius)."""
+
     def f_vector_norm(self, nb):
         """|F_i| of eq. 8 for fluid particles over all neighbours, (Nf,) [-] (:func:`solver.operators.f_vector`)."""
 

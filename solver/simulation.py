@@ -33,7 +33,7 @@ from .driver import Series
 from .errors import InstabilityError
 from .geometry import build_particles
 from .scenes import Scene, make_scene
-from .operators import lattice_constants, relaxed_density_ratio
+from .operators import lattice_constants, relaxed_density_ratio, relaxed_wendland_ratio, wendland_lattice_sum
 
 OPERATORS = ("number_density", "gradient", "laplacian")
 # numerics.divergence_positions = 'current' / 'midpoint': the largest step [s] per spacing [m] at which every stress
@@ -123,6 +123,10 @@ class Simulation:
         # term's reference and the free-surface thresholds' unit
         self.n_reference_fluid, n_reference = self._reference_density(ps)
         self.n_reference = backend.asarray(n_reference)
+        # numerics.density_term_estimate: the density term's estimate and its reference, rho_W of a full
+        # neighbourhood (the lattice's, or the relaxed arrangement's as n_ref is)
+        self.density_estimate = ppe.DENSITY_ESTIMATES[n.density_term_estimate]
+        self.wendland_reference = self._wendland_reference()
         self.pos = backend.asarray(pos[:self.nf])
         self.vel = xp.zeros_like(self.pos)
         z = pos[:self.nf + self.nw, d - 1]
@@ -221,6 +225,15 @@ class Simulation:
         ratio = relaxed_density_ratio(n.kernel, n.re_number_density, self.dim)
         _, fluid_part = self._wall_density_parts(ps)
         return ratio * n0, np.concatenate([np.full(self.nf, ratio * n0), n0 - (1.0 - ratio) * fluid_part])
+
+    def _wendland_reference(self) -> float:
+        """rho_W of a fully surrounded particle [-] for numerics.density_term_estimate = 'wendland': the lattice's
+        sum, times operators.relaxed_wendland_ratio where the density reference is the relaxed one."""
+        n = self.cfg.numerics
+        lattice = wendland_lattice_sum(n.re_density_term, self.dim)
+        if n.density_reference == "lattice" or (n.density_reference == "auto" and self.dim == 2):
+            return lattice
+        return lattice * relaxed_wendland_ratio(n.kernel, n.re_number_density, n.re_density_term, self.dim)
 
     def _probe_setup(self, walls):
         out = self.cfg.output
@@ -363,11 +376,16 @@ class Simulation:
         gamma = min(1.0, dt / tau) if tau > 0 else n.gamma
         # numerics.density_term_limit: the density term only where n* >= limit n_ref, the rows the free surface cuts
         # short taking n_ref (the divergence term alone); 0 (the default) leaves n* as it is
+        # numerics.density_term_estimate: the fluid rows' density from another estimate, in n* units
         n_source = n_star
-        if n.density_term_limit > 0:
+        if n.density_term_estimate != "number_density":
             n_source = n_star.copy()
+            n_source[:nf] = self.density_estimate(be, nb, n_star[:nf], self.n_reference_fluid, self.wendland_reference,
+                                                  n.re_density_term * l0)
+        if n.density_term_limit > 0:
+            n_source = n_source.copy()
             n_source[:nf] = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_limit),
-                                     self.n_reference_fluid, n_star[:nf])
+                                     self.n_reference_fluid, n_source[:nf])
         # numerics.hydrostatic_laplacian_limit: eq. 5's row of the hydrostatic field reads c rho b . M_i where the free
         # surface cuts the support short (M_i its first moment); the rows n* < limit n_ref take it out of the source
         hydrostatic_rows = None

@@ -139,7 +139,8 @@ def test_operators_match_numpy(dim, kernel):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_corrected_gradient_and_shifting_match_numpy(dim):
-    """Every gradient model, the corrective matrix, the shifting vectors, the Dirichlet coupling, the walls' moment."""
+    """Every gradient model, the corrective matrix, the shifting vectors, the Dirichlet coupling, the walls' moment,
+    the Laplacian's moments and the density term's Wendland sum."""
     rng = np.random.default_rng(20261 + dim)
     s = random_scene(dim, rng)
     ref, gpu = backends(s)
@@ -180,6 +181,9 @@ def test_corrected_gradient_and_shifting_match_numpy(dim):
     assert rel_err(written(gpu.laplacian_first_moment(nb_g)), m_r) <= RTOL and np.abs(m_r).max() > 0
     s_r = ref.laplacian_second_moment(nb_r)
     assert rel_err(written(gpu.laplacian_second_moment(nb_g)), s_r) <= RTOL and s_r.min() > 0
+    h = 0.9 * ref.r_max
+    rho_r = ref.wendland_density(nb_r, h)
+    assert rel_err(written(gpu.wendland_density(nb_g, h)), rho_r) <= RTOL and rho_r.min() >= 1.0
     assert gpu.laplacian_coefficient() == ref.laplacian_coefficient()
 
 
@@ -338,6 +342,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                                    "position_update": "mean_velocity"}, 100),
                                                         (3, 0.03, {"operator_positions": "current",
                                                                    "position_update": "mean_velocity"}, 100),
+                                                        (2, 0.02, {"density_term_estimate": "wendland"}, 100),
+                                                        (3, 0.03, {"density_term_estimate": "wendland"}, 100),
                                                         (2, 0.02, {"wall_repulsion": "normal"}, 100),
                                                         (3, 0.03, {"wall_repulsion": "normal"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",

@@ -589,6 +589,39 @@ def test_laplacian_first_moment_matches_its_definition(dim):
     assert np.abs(m).max() < 1e-15
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_wendland_density_matches_its_definition(dim):
+    """rho_W,i = 1 + sum_j W_C2(r_ij, h) (numerics.density_term_estimate = 'wendland') of NumpyBackend against a
+    brute-force sum over every particle of a disordered scene (fluid, wall and dummy) and against
+    solver.operators.wendland_density over fresh pair lists; a fully surrounded lattice particle reads
+    wendland_lattice_sum; the Wendland function is 1 at 0, 0 from h on, and decreasing."""
+    from solver.kernels import wendland_c2
+    rng = np.random.default_rng(SEED + 50 * dim)
+    sim, be, pos, vel, p_fw, p_dummy = _disordered_scene(dim, rng)
+    nf = sim.nf
+    h = be.r_max * 0.9
+    got = be.wendland_density(be.neighbours(pos), h)
+    everyone = np.concatenate([pos, be.boundary_positions])
+    brute = np.array([wendland_c2(np.linalg.norm(everyone - x, axis=1), h).sum() for x in pos])   # self: W(0) = 1
+    _close(got, brute)
+    i, j, rij, r, bi, bj, rib, rb = _reference_pairs(be, pos)
+    _close(got, ops.wendland_density(np, i, j, r, bi, rb, h, nf))
+    assert np.std(got) > 0.01 * got.mean(), "the disorder shows in rho_W"
+    q = np.linspace(0.0, 1.2, 121)
+    wq = wendland_c2(q, 1.0)
+    assert wq[0] == 1.0 and np.all(wq[q >= 1.0] == 0.0) and np.all(np.diff(wq[q < 1.0]) < 0)
+    l0 = 0.01
+    axes = [np.arange(-4, 5) * l0] * dim
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
+    dist = np.linalg.norm(lattice - lattice[centre], axis=1)
+    others = dist > 0
+    z = np.zeros(0, int)
+    rho = ops.wendland_density(np, np.zeros(others.sum(), int), np.arange(others.sum()) + 1, dist[others], z,
+                               np.zeros(0), 2.1 * l0, 1)[0]
+    assert rho == pytest.approx(ops.wendland_lattice_sum(2.1, dim), rel=1e-12)
+
+
 def test_surface_blend_weight():
     """numerics.surface_blend's weight: 0 at and above blend n0, rising linearly to its cap at beta n0."""
     from solver.surface import SURFACE_BLEND_MAX, surface_blend_weight
@@ -708,6 +741,19 @@ def test_relaxed_density_ratio_table_is_what_the_relaxation_computes(dim):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_relaxed_wendland_ratio_table_is_what_the_relaxation_computes(dim):
+    """The table of the relaxed arrangement's Wendland sum over the lattice's holds what relaxed_wendland_ratio
+    computes (relaxed_density_ratio's box and shifting), and the relaxation moves it less than it moves eq. 3's sum:
+    the smooth estimate is the less sensitive to the arrangement."""
+    key = ("tian_wan", 2.1, 2.1, dim)
+    computed = ops.relaxed_wendland_ratio(*key, use_table=False)
+    assert ops.RELAXED_WENDLAND_RATIO[key] == pytest.approx(computed, abs=5e-5)
+    assert ops.relaxed_wendland_ratio(*key) == ops.RELAXED_WENDLAND_RATIO[key]
+    eq3 = ops.relaxed_density_ratio("tian_wan", 2.1, dim)
+    assert abs(computed - 1.0) < 0.5 * abs(eq3 - 1.0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 def test_gradient_is_linear_in_the_repulsion_weight(dim):
     """numerics.surface_repulsion builds the surface rows' gradient at eps_s = s eps from the operator at eps and
     at 0, G(eps_s) = G(0) + s (G(eps) - G(0)): that needs the operator to be linear in eps on any particles and
@@ -774,6 +820,56 @@ def test_surface_repulsion_acts_on_the_surface_rows_only():
     np.testing.assert_array_equal(no_repulsion.vel[surf], b.vel[surf])
     assert np.abs(a.vel[surf] - b.vel[surf]).max() > 1e-6, "the surface rows feel no change"
     np.testing.assert_array_equal(a.vel, c.vel)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_wendland_density_term_reads_the_smooth_estimate(dim):
+    """numerics.density_term_estimate = 'wendland': in a step of a jittered box the PPE source receives, in the
+    fluid rows, n_ref rho_W / rho_W,ref from the step's own pairs, and eq. 6's n* in the wall rows; rho_W,ref is the
+    lattice's sum in 2D and the relaxed arrangement's in 3D (as n_ref); 'number_density' passes n* itself.  A support
+    past the largest radius and an unknown estimate are user mistakes, said in one line."""
+    from solver import ppe
+    def fresh(**numerics):
+        cfg = config_from_dict({"tank": {"shape": "box", "length": 0.12, "width": 0.12, "height": 0.1, "fill": 0.6},
+                                "excitation": {"amplitude": 0.0},
+                                "numerics": {"dimension": dim, "spacing": 0.015 if dim == 3 else 0.01, "dt": 1e-3,
+                                             "t_end": 0.01, "settle_time": 0.0, **numerics}})
+        return Simulation(cfg, make_backend("numpy"))
+    seen = {}
+    for estimate in ("number_density", "wendland"):
+        sim = fresh(density_term_estimate=estimate)
+        be = sim.backend
+        number_density, wendland, source = be.number_density, be.wendland_density, sim.source
+        def number_density_seen(nb, number_density=number_density):
+            return seen.setdefault("n", number_density(nb))
+
+        def wendland_seen(nb, h, wendland=wendland):
+            return seen.setdefault("rho", (h, wendland(nb, h)))[1]
+
+        def source_seen(div, n_source, *rest, source=source):
+            seen.setdefault("n_source", n_source)
+            return source(div, n_source, *rest)
+        be.number_density, be.wendland_density, sim.source = number_density_seen, wendland_seen, source_seen
+        seen.clear()
+        sim.step()
+        nf = sim.nf
+        if estimate == "number_density":
+            assert "rho" not in seen
+            np.testing.assert_array_equal(seen["n_source"], seen["n"])
+            continue
+        h, rho = seen["rho"]
+        assert h == pytest.approx(2.1 * sim.l0)
+        lattice = ops.wendland_lattice_sum(2.1, dim)
+        ref = lattice if dim == 2 else lattice * ops.RELAXED_WENDLAND_RATIO[("tian_wan", 2.1, 2.1, 3)]
+        assert sim.wendland_reference == pytest.approx(ref, rel=1e-12)
+        np.testing.assert_allclose(seen["n_source"][:nf], sim.n_reference_fluid * rho / ref, rtol=1e-13)
+        np.testing.assert_array_equal(seen["n_source"][nf:], seen["n"][nf:])
+        assert np.abs(seen["n_source"][:nf] - seen["n"][:nf]).max() > 1e-3 * sim.n_reference_fluid
+    with pytest.raises(ConfigError, match="numerics.re_density_term: 3.1 l0 reaches past the largest"):
+        config_from_dict({"numerics": {"density_term_estimate": "wendland", "re_density_term": 3.1}})
+    with pytest.raises(ConfigError, match="numerics.density_term_estimate: unknown model 'smooth'"):
+        config_from_dict({"numerics": {"density_term_estimate": "smooth"}})
+    assert set(ppe.DENSITY_ESTIMATES) == {"number_density", "wendland"}
 
 
 def test_near_surface_filter_needs_the_filter():

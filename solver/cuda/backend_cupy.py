@@ -171,7 +171,7 @@ class Kernels:
         self.f = {n: mod.get_function(n) for n in (
             "cell_index", "max_displacement2", "candidates", "density_rows", "viscous", "divergence_rows",
             "pressure_gradient", "correction_matrix", "shifting_vectors", "dirichlet_coupling", "wall_moment", "collision",
-            "laplacian_second_moment", "laplacian_first_moment",
+            "laplacian_second_moment", "laplacian_first_moment", "wendland_density",
             "ppe_count",
             "ppe_fill", "cg_init", "cg_spmv", "cg_update")}
         self.dim, self.real, self.cgreal = dim, np.dtype(real), np.dtype(cgreal)
@@ -313,6 +313,13 @@ class Kernels:
         self.f["laplacian_first_moment"](_grid(nf), (BLOCK,), (
             pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), np.int32(nw), self.R(rmax2),
             self.R(re_l), out))
+
+    def wendland_density(self, pos, bpos, L, nf, nw, rmax2, h, out):
+        _check("pos", pos, self.real, (nf, self.dim))
+        self._lists(L, nf, nw)
+        _check("out", out, self.real, (nf,))
+        self.f["wendland_density"](_grid(nf), (BLOCK,), (
+            pos, bpos, L.ff_off, L.ff_idx, L.fb_off, L.fb_idx, np.int32(nf), self.R(rmax2), self.R(h), out))
 
     def collision(self, pos, vel, bpos, L, nf, nw, rmax2, dist, restitution, dv_out, wall_out):
         _check("pos", pos, self.real, (nf, self.dim))
@@ -765,6 +772,12 @@ class CupyBackend:
         out = self._out((self.nf, self.dim), self.dtype)
         self.k.laplacian_first_moment(nb.positions, self.bpos, nb.lists, self.nf, self.nw, self.rmax2,
                                       self.s.radii["laplacian"], out)
+        return out
+
+    def wendland_density(self, nb: Neighbours, support: float):
+        """rho_W of fluid particles over every neighbour, the particle included, (Nf,), as NumpyBackend."""
+        out = self._out(self.nf, self.dtype)
+        self.k.wendland_density(nb.positions, self.bpos, nb.lists, self.nf, self.nw, self.rmax2, support, out)
         return out
 
     def wall_moment(self, nb: Neighbours):

@@ -46,6 +46,14 @@ __device__ __forceinline__ real weight(real r, real re) {
 #endif
 }
 
+// Wendland's C2 function of support h, 1 at r = 0 (solver.kernels.wendland_c2): the density term's smooth estimate.
+__device__ __forceinline__ real wendland_c2(real r, real h) {
+    const real q = r / h;
+    if (q >= (real)1.0) return (real)0.0;
+    const real a = (real)1.0 - q, a2 = a * a;
+    return a2 * a2 * ((real)1.0 + (real)4.0 * q);
+}
+
 // d = b - a for points stored as DIM consecutive reals; returns |d|^2 (same operation order everywhere).
 __device__ __forceinline__ real diff_r2(const real* __restrict__ a, const real* __restrict__ b, real* d) {
     real r2 = (real)0.0;

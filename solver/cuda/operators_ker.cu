@@ -621,3 +621,24 @@ extern "C" __global__ void laplacian_first_moment(const real* __restrict__ pos, 
 #pragma unroll
     for (int k = 0; k < DIM; ++k) out[(long long)i * DIM + k] = m[k];
 }
+
+// rho_W,i = 1 + sum_j W_C2(r_ij, h) over every neighbour of each fluid particle: fluid, wall and dummy
+// (Backend.wendland_density in solver/protocol.py; solver.operators.wendland_density)
+extern "C" __global__ void wendland_density(const real* __restrict__ pos, const real* __restrict__ bpos, LISTS,
+                                            const int nf, const real rmax2, const real h, real* __restrict__ out) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= nf) return;
+    const real* pi = pos + (long long)i * DIM;
+    real rho = (real)1.0;
+    for (int q = ff_off[i], e = ff_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, pos + (long long)ff_idx[q] * DIM, d);
+        if (r2 < rmax2) rho += wendland_c2(sqrt(r2), h);
+    }
+    for (int q = fb_off[i], e = fb_off[i + 1]; q < e; ++q) {
+        real d[DIM];
+        const real r2 = diff_r2(pi, bpos + (long long)fb_idx[q] * DIM, d);
+        if (r2 < rmax2) rho += wendland_c2(sqrt(r2), h);
+    }
+    out[i] = rho;
+}
