@@ -163,6 +163,9 @@ class NumericsConfig:
                                     "value on the relaxed arrangement, times n_ref: an arrangement's disorder moves "
                                     "it far less than n*); see solver.ppe.DENSITY_ESTIMATES.  The surface thresholds "
                                     "and wall rows keep n*.")
+    density_term_estimate_limit: float = _f(0.0, "-", "The density term's estimate (density_term_estimate) only in "
+                                            "the fluid rows with n* >= this fraction of n_ref, eq. 6's n* in the rows "
+                                            "the free surface cuts short (0: every fluid row).", check=closed_unit)
     re_density_term: float = _f(2.1, "l0", "Support of the density term's Wendland sum (density_term_estimate = "
                                 "'wendland'); at most the largest effective radius, whose pairs it sums.",
                                 check=positive)

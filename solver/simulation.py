@@ -380,8 +380,12 @@ class Simulation:
         n_source = n_star
         if n.density_term_estimate != "number_density":
             n_source = n_star.copy()
-            n_source[:nf] = self.density_estimate(be, nb, n_star[:nf], self.n_reference_fluid, self.wendland_reference,
-                                                  n.re_density_term * l0)
+            estimate = self.density_estimate(be, nb, n_star[:nf], self.n_reference_fluid, self.wendland_reference,
+                                             n.re_density_term * l0)
+            if n.density_term_estimate_limit > 0:    # eq. 6's n* where the free surface cuts the support short
+                estimate = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_estimate_limit), n_star[:nf],
+                                    estimate)
+            n_source[:nf] = estimate
         if n.density_term_limit > 0:
             n_source = n_source.copy()
             n_source[:nf] = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_limit),

@@ -826,7 +826,8 @@ def test_surface_repulsion_acts_on_the_surface_rows_only():
 def test_wendland_density_term_reads_the_smooth_estimate(dim):
     """numerics.density_term_estimate = 'wendland': in a step of a jittered box the PPE source receives, in the
     fluid rows, n_ref rho_W / rho_W,ref from the step's own pairs, and eq. 6's n* in the wall rows; rho_W,ref is the
-    lattice's sum in 2D and the relaxed arrangement's in 3D (as n_ref); 'number_density' passes n* itself.  A support
+    lattice's sum in 2D and the relaxed arrangement's in 3D (as n_ref); 'number_density' passes n* itself; with
+    density_term_estimate_limit the fluid rows n* < limit n_ref keep n*.  A support
     past the largest radius and an unknown estimate are user mistakes, said in one line."""
     from solver import ppe
     def fresh(**numerics):
@@ -836,8 +837,8 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
                                              "t_end": 0.01, "settle_time": 0.0, **numerics}})
         return Simulation(cfg, make_backend("numpy"))
     seen = {}
-    for estimate in ("number_density", "wendland"):
-        sim = fresh(density_term_estimate=estimate)
+    for estimate, limit in (("number_density", 0.0), ("wendland", 0.0), ("wendland", 0.97)):
+        sim = fresh(density_term_estimate=estimate, density_term_estimate_limit=limit)
         be = sim.backend
         number_density, wendland, source = be.number_density, be.wendland_density, sim.source
         def number_density_seen(nb, number_density=number_density):
@@ -862,7 +863,10 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
         lattice = ops.wendland_lattice_sum(2.1, dim)
         ref = lattice if dim == 2 else lattice * ops.RELAXED_WENDLAND_RATIO[("tian_wan", 2.1, 2.1, 3)]
         assert sim.wendland_reference == pytest.approx(ref, rel=1e-12)
-        np.testing.assert_allclose(seen["n_source"][:nf], sim.n_reference_fluid * rho / ref, rtol=1e-13)
+        near = seen["n"][:nf] < limit * sim.n_reference_fluid      # numerics.density_term_estimate_limit's rows
+        assert near.any() == (limit > 0) and (~near).any()
+        np.testing.assert_allclose(seen["n_source"][:nf][~near], (sim.n_reference_fluid * rho / ref)[~near], rtol=1e-13)
+        np.testing.assert_array_equal(seen["n_source"][:nf][near], seen["n"][:nf][near])
         np.testing.assert_array_equal(seen["n_source"][nf:], seen["n"][nf:])
         assert np.abs(seen["n_source"][:nf] - seen["n"][:nf]).max() > 1e-3 * sim.n_reference_fluid
     with pytest.raises(ConfigError, match="numerics.re_density_term: 3.1 l0 reaches past the largest"):
