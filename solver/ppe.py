@@ -26,9 +26,9 @@ def wendland_estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_ref
     """n_ref rho_W / rho_W,ref: the density from a smooth Wendland C2 sum over the same pairs
     (Backend.wendland_density, :func:`solver.operators.wendland_density`), in n* units.
 
-    eq. 6's kernel sum at a fixed density falls as the arrangement disorders (the 3D liquid at rest: 0.988 ->
-    0.984 of the lattice's per unit density over 2 s), and a density term that holds it at a fixed reference
-    compresses the liquid by as much; the smooth sum moves a fraction of that (docs/accuracy.md).
+    Eq. 6's kernel sum at a fixed density falls as the arrangement disorders, and a density term that holds it
+    at a fixed reference compresses the liquid by as much; the smooth sum moves a fraction of that
+    (measured in docs/accuracy.md).
     """
     return n_reference_fluid * backend.wendland_density(nb, support) / wendland_reference
 

@@ -126,7 +126,7 @@ class Simulation:
         # numerics.density_term_estimate: the density term's estimate and its reference, rho_W of a full
         # neighbourhood (the lattice's, or the relaxed arrangement's as n_ref is)
         self.density_estimate = ppe.DENSITY_ESTIMATES[n.density_term_estimate]
-        self.wendland_reference = self._wendland_reference()
+        self.wendland_reference = self._wendland_reference() if n.density_term_estimate == "wendland" else None
         self.pos = backend.asarray(pos[:self.nf])
         self.vel = xp.zeros_like(self.pos)
         z = pos[:self.nf + self.nw, d - 1]
@@ -374,8 +374,6 @@ class Simulation:
         # the density term's weight: per step, or from a time scale (the same correction rate at any dt)
         tau = n.density_relaxation_time
         gamma = min(1.0, dt / tau) if tau > 0 else n.gamma
-        # numerics.density_term_limit: the density term only where n* >= limit n_ref, the rows the free surface cuts
-        # short taking n_ref (the divergence term alone); 0 (the default) leaves n* as it is
         # numerics.density_term_estimate: the fluid rows' density from another estimate, in n* units
         n_source = n_star
         if n.density_term_estimate != "number_density":
@@ -386,6 +384,8 @@ class Simulation:
                 estimate = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_estimate_limit), n_star[:nf],
                                     estimate)
             n_source[:nf] = estimate
+        # numerics.density_term_limit: the density term only where n* >= limit n_ref, the rows the free surface cuts
+        # short taking n_ref (the divergence term alone); 0 (the default) leaves n* as it is
         if n.density_term_limit > 0:
             n_source = n_source.copy()
             n_source[:nf] = xp.where(self.near_surface_rows(n_star[:nf], n.density_term_limit),
