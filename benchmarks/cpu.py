@@ -13,8 +13,8 @@ the phases; "step rest" is what simulation.py does between them.  With ``--model
 models' windows take turns (one window of each, then the next), and each row gives its ratio to the
 defaults' adjacent window: the machine's slow spells then fall on every model alike.
 
-Writes benchmarks/results/cpu.json.  Run:
-``OMP_NUM_THREADS=1 python -m benchmarks.cpu [--no-3d] [--steps N] [--windows K]``
+Writes benchmarks/results/cpu.json (``--models wendland``: cpu-wendland.json).  Run:
+``OMP_NUM_THREADS=1 python -m benchmarks.cpu [--no-3d] [--steps N] [--windows K] [--models ...]``
 (single-threaded BLAS is what CI has).
 """
 
@@ -32,7 +32,8 @@ from solver import Simulation, config_from_dict, make_backend, run
 
 ROOT = Path(__file__).resolve().parent.parent
 
-PHASES = {"neighbours": ("neighbour_list", "pairs"), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact"),
+PHASES = {"neighbours": ("neighbour_list", "pairs"), "density_surface": ("number_density", "f_vector_norm", "fluid_wall_contact",
+                                                                     "wendland_density"),
           "ppe_assembly": ("divergence", "laplacian_second_moment", "ppe_matrix"), "cg": ("pcg",),
           "gradient_viscosity_collisions": ("pressure_gradient", "viscous_acceleration", "collision")}
 
@@ -63,6 +64,8 @@ MODELS = {
     "lattice": ({"laplacian_normalisation": "lattice"}, {}),
     # the current defaults without the surface blend (the default until 2026-12-21, fifth session)
     "no_blend": ({"surface_blend": 0.0}, {}),
+    # the density term read from a Wendland sum (an option since 2026-12-25, sixteenth session)
+    "wendland": ({"density_term_estimate": "wendland"}, {}),
     # the defaults before the accuracy work, as they ran: the paper's step, fixed, the walls at rest in eq. 7
     "old": ({"gradient_model": "min_pressure", "shifting": "none", "surface_pressure": "zero",
              "surface_blend": 0.0, "laplacian_normalisation": "lattice", "wall_layout": "lattice",
@@ -154,12 +157,14 @@ def main():
     ap.add_argument("--no-3d", action="store_true")
     ap.add_argument("--steps", type=int, default=1000, help="steps per 2D window")
     ap.add_argument("--windows", type=int, default=5, help="2D windows timed")
-    ap.add_argument("--models", choices=("new", "both", "all"), default="new",
+    ap.add_argument("--models", choices=("new", "both", "all", "wendland"), default="new",
                     help="both: also the defaults before the accuracy work; all: and the defaults with eq. 5's "
                     "lattice coefficient (until 2026-12-21) and without the surface blend (until 2026-12-21, fifth "
-                    "session); in the same process")
+                    "session); wendland: the defaults and density_term_estimate = 'wendland' (written to cpu-wendland.json); "
+                    "in the same process")
     args = ap.parse_args()
-    names = {"new": ["new"], "both": ["new", "old"], "all": ["new", "lattice", "no_blend", "old"]}[args.models]
+    names = {"new": ["new"], "both": ["new", "old"], "all": ["new", "lattice", "no_blend", "old"],
+             "wendland": ["new", "wendland"]}[args.models]
     rows = measure_interleaved(names, args.steps, args.windows)
     if not args.no_3d:
         rows.append(measure(3, 0.0, 3, 1))
@@ -177,7 +182,7 @@ def main():
               f"{r['cg_iterations']:6.1f}  {ph}")
     out = {"host": socket.gethostname(), "cpu": platform.processor() or platform.machine(), "commit": commit,
            "date": time.strftime("%Y-%m-%d"), "rows": rows}
-    path = Path(__file__).parent / "results" / "cpu.json"
+    path = Path(__file__).parent / "results" / ("cpu-wendland.json" if args.models == "wendland" else "cpu.json")
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(out, indent=1))
     print(f"wrote {path}")
