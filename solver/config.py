@@ -161,7 +161,9 @@ class NumericsConfig:
                                     "the fluid rows: 'number_density' (eq. 6's n*, the reference) or 'wendland' (a "
                                     "Wendland C2 sum of support re_density_term, the particle included, over its "
                                     "value on the relaxed arrangement, times n_ref: an arrangement's disorder moves "
-                                    "it far less than n*); see solver.ppe.DENSITY_ESTIMATES.  The surface thresholds "
+                                    "it far less than n*) or 'calibrated_number_density' (n* over one ratio, the "
+                                    "full-support rows' mean n* over their mean Wendland estimate: n*'s local "
+                                    "deficits, the arrangement's drift taken out); see solver.ppe.DENSITY_ESTIMATES.  The surface thresholds "
                                     "and wall rows keep n*.")
     density_term_estimate_limit: float = _f(0.0, "-", "The density term's estimate (density_term_estimate) only in "
                                             "the fluid rows with n* >= this fraction of n_ref, eq. 6's n* in the rows "

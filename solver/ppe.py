@@ -33,6 +33,27 @@ def wendland_estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_ref
     return n_reference_fluid * backend.wendland_density(nb, support) / wendland_reference
 
 
+# the rows whose ratio calibrates 'calibrated_number_density': n* >= CALIBRATION_ROWS n_ref (a full support)
+CALIBRATION_ROWS = 0.97
+
+
+@register_density_estimate("calibrated_number_density")
+def calibrated_number_density_estimate(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support):
+    """n* / r, r = mean(n*) / mean(n_ref rho_W / rho_W,ref) over the rows with a full support (n* >=
+    CALIBRATION_ROWS n_ref): eq. 6's n* in every row, the reference following the arrangement.
+
+    The Wendland estimate's own near-surface rows read a smaller deficit than n* does (the particle's own term is
+    in its sum); here each row keeps n*'s local deficit, and only the arrangement's drift of eq. 3's sum per
+    density, one number for the whole liquid, is taken out.
+    """
+    xp = backend.xp
+    smooth = n_reference_fluid * backend.wendland_density(nb, support) / wendland_reference
+    full = n_star_fluid >= CALIBRATION_ROWS * n_reference_fluid
+    smooth_sum = xp.sum(xp.where(full, smooth, 0.0))
+    ratio = xp.where(smooth_sum > 0, xp.sum(xp.where(full, n_star_fluid, 0.0)) / xp.maximum(smooth_sum, 1e-300), 1.0)
+    return n_star_fluid / ratio      # (no row with a full support: n* itself)
+
+
 @register_source("mixed")
 def mixed_source(divergence, number_density, n0, density, dt, gamma):
     """Eq. (7), Tanaka & Masunaga's mixed source in Lee et al.'s form  [Pa/m^2]:

@@ -126,7 +126,8 @@ class Simulation:
         # numerics.density_term_estimate: the density term's estimate and its reference, rho_W of a full
         # neighbourhood (the lattice's, or the relaxed arrangement's as n_ref is)
         self.density_estimate = ppe.DENSITY_ESTIMATES[n.density_term_estimate]
-        self.wendland_reference = self._wendland_reference() if n.density_term_estimate == "wendland" else None
+        self.wendland_reference = (self._wendland_reference() if n.density_term_estimate != "number_density"
+                                   else None)
         self.pos = backend.asarray(pos[:self.nf])
         self.vel = xp.zeros_like(self.pos)
         z = pos[:self.nf + self.nw, d - 1]
@@ -227,7 +228,7 @@ class Simulation:
         return ratio * n0, np.concatenate([np.full(self.nf, ratio * n0), n0 - (1.0 - ratio) * fluid_part])
 
     def _wendland_reference(self) -> float:
-        """rho_W of a fully surrounded particle [-] for numerics.density_term_estimate = 'wendland': the lattice's
+        """rho_W of a fully surrounded particle [-] for numerics.density_term_estimate's Wendland sums: the lattice's
         sum, times operators.relaxed_wendland_ratio where the density reference is the relaxed one."""
         n = self.cfg.numerics
         lattice = wendland_lattice_sum(n.re_density_term, self.dim)

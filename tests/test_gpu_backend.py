@@ -344,6 +344,8 @@ def _series(dim, spacing, backend, steps=200, precision="float64", **numerics):
                                                                    "position_update": "mean_velocity"}, 100),
                                                         (2, 0.02, {"density_term_estimate": "wendland"}, 100),
                                                         (3, 0.03, {"density_term_estimate": "wendland"}, 100),
+                                                        (2, 0.02, {"density_term_estimate": "calibrated_number_density"},
+                                                         100),
                                                         (2, 0.02, {"wall_repulsion": "normal"}, 100),
                                                         (3, 0.03, {"wall_repulsion": "normal"}, 100),
                                                         (2, 0.02, {"laplacian_normalisation": "lattice",

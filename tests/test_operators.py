@@ -827,7 +827,8 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
     """numerics.density_term_estimate = 'wendland': in a step of a jittered box the PPE source receives, in the
     fluid rows, n_ref rho_W / rho_W,ref from the step's own pairs, and eq. 6's n* in the wall rows; rho_W,ref is the
     lattice's sum in 2D and the relaxed arrangement's in 3D (as n_ref); 'number_density' passes n* itself; with
-    density_term_estimate_limit the fluid rows n* < limit n_ref keep n*.  A support
+    density_term_estimate_limit the fluid rows n* < limit n_ref keep n*; 'calibrated_number_density' passes n* over
+    one ratio, the full-support rows' mean n* over their mean n_ref rho_W / rho_W,ref.  A support
     past the largest radius and an unknown estimate are user mistakes, said in one line."""
     from solver import ppe
     def fresh(**numerics):
@@ -837,7 +838,8 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
                                              "t_end": 0.01, "settle_time": 0.0, **numerics}})
         return Simulation(cfg, make_backend("numpy"))
     seen = {}
-    for estimate, limit in (("number_density", 0.0), ("wendland", 0.0), ("wendland", 0.97)):
+    for estimate, limit in (("number_density", 0.0), ("wendland", 0.0), ("wendland", 0.97),
+                            ("calibrated_number_density", 0.0)):
         sim = fresh(density_term_estimate=estimate, density_term_estimate_limit=limit)
         be = sim.backend
         number_density, wendland, source = be.number_density, be.wendland_density, sim.source
@@ -863,9 +865,17 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
         lattice = ops.wendland_lattice_sum(2.1, dim)
         ref = lattice if dim == 2 else lattice * ops.RELAXED_WENDLAND_RATIO[("tian_wan", 2.1, 2.1, 3)]
         assert sim.wendland_reference == pytest.approx(ref, rel=1e-12)
+        smooth = sim.n_reference_fluid * rho / ref
+        if estimate == "calibrated_number_density":      # n* over the full-support rows' mean n* / mean smooth
+            full = seen["n"][:nf] >= ppe.CALIBRATION_ROWS * sim.n_reference_fluid
+            ratio = seen["n"][:nf][full].sum() / smooth[full].sum()
+            assert full.any() and abs(ratio - 1.0) > 1e-4
+            np.testing.assert_allclose(seen["n_source"][:nf], seen["n"][:nf] / ratio, rtol=1e-13)
+            np.testing.assert_array_equal(seen["n_source"][nf:], seen["n"][nf:])
+            continue
         near = seen["n"][:nf] < limit * sim.n_reference_fluid      # numerics.density_term_estimate_limit's rows
         assert near.any() == (limit > 0) and (~near).any()
-        np.testing.assert_allclose(seen["n_source"][:nf][~near], (sim.n_reference_fluid * rho / ref)[~near], rtol=1e-13)
+        np.testing.assert_allclose(seen["n_source"][:nf][~near], smooth[~near], rtol=1e-13)
         np.testing.assert_array_equal(seen["n_source"][:nf][near], seen["n"][:nf][near])
         np.testing.assert_array_equal(seen["n_source"][nf:], seen["n"][nf:])
         assert np.abs(seen["n_source"][:nf] - seen["n"][:nf]).max() > 1e-3 * sim.n_reference_fluid
@@ -873,7 +883,7 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
         config_from_dict({"numerics": {"density_term_estimate": "wendland", "re_density_term": 3.1}})
     with pytest.raises(ConfigError, match="numerics.density_term_estimate: unknown model 'smooth'"):
         config_from_dict({"numerics": {"density_term_estimate": "smooth"}})
-    assert set(ppe.DENSITY_ESTIMATES) == {"number_density", "wendland"}
+    assert set(ppe.DENSITY_ESTIMATES) == {"number_density", "wendland", "calibrated_number_density"}
 
 
 def test_near_surface_filter_needs_the_filter():

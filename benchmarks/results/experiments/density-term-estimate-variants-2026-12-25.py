@@ -5,7 +5,9 @@ estimate (numerics.density_term_estimate = 'wendland') confined to some rows, to
               as an in-process variant of solver.ppe.DENSITY_ESTIMATES['wendland']; since then the option
               numerics.density_term_estimate_limit = 0.97, INTERIOR_OPTION=1, which gives the same rows),
   no-near   - the Wendland estimate with density_term_limit = 0.97 (no density term in the rows n* < 0.97 n_ref),
-  near      - eq. 6's n* with density_term_limit = 0.97 (the existing option alone, the comparison for no-near).
+  near      - eq. 6's n* with density_term_limit = 0.97 (the existing option alone, the comparison for no-near),
+  calibrated - 'calibrated_number_density': eq. 6's n* in every row over one ratio, the full-support rows' mean n*
+              over their mean Wendland estimate (the reference following the arrangement).
 usage (repository root): python density-term-estimate-variants-2026-12-25.py OUT.json VARIANT [SEEDS...]"""
 import json
 import os
@@ -25,7 +27,8 @@ OPTION = os.environ.get("INTERIOR_OPTION") == "1"
 numerics = {"interior": {"density_term_estimate": "wendland",
                          **({"density_term_estimate_limit": LIMIT} if OPTION else {})},
             "no-near": {"density_term_estimate": "wendland", "density_term_limit": LIMIT},
-            "near": {"density_term_limit": LIMIT}}[variant]
+            "near": {"density_term_limit": LIMIT},
+            "calibrated": {"density_term_estimate": "calibrated_number_density"}}[variant]
 os.environ[convergence.SET_ENV] = json.dumps(numerics)
 if variant == "interior" and not OPTION:
     wendland = ppe.DENSITY_ESTIMATES["wendland"]

@@ -4,7 +4,7 @@
 # them on the one card the 3D reference section on a quarter of the length (L = 0.235 m, as the fourteenth
 # session's ladder) in free decay: the defaults at l0 = 0.01 (the same-call baseline) and the density term's
 # Wendland estimate at 0.01 and 0.0075.  decay-3d-resumable-2026-12-25.py, seed 12345, 8 s, SAVE_CENTROID=1.
-# Brings back env.log, tests.log, d3w.tgz (the decays' JSON and logs).
+# (The whole-case rows include calibrated_number_density, added after the script.)  Brings back env.log, tests.log, d3w.tgz (the decays' JSON and logs).
 # NOT RUN: the session had 231 s of device time left, too little to start a machine (the kernel compiles with
 # nvcc 2D / 3D, double / float, here); the next session's first device call.
 set -u
