@@ -225,6 +225,13 @@ def _reference_pairs(be, pos):
     return i, j, rij, np.linalg.norm(rij, axis=1), bi, bj, rib, np.linalg.norm(rib, axis=1)
 
 
+def _lattice_neighbours(dim, l0):
+    """r_j - r_i [m] of every other site of a cubic lattice of spacing l0 within 4 l0 along each axis of site i."""
+    axes = [np.arange(-4, 5) * l0] * dim
+    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+    return lattice[np.any(lattice != 0.0, axis=1)]
+
+
 def _close(a, b):
     np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
 
@@ -547,14 +554,10 @@ def test_laplacian_second_moment_matches_its_definition(dim):
     assert np.std(got / (be.s.n0["laplacian"] * be.s.lambda0["laplacian"])) > 0.01, "the disorder shows in S_i"
     # on the lattice: lambda0 n0 = sum_j W_ij r_ij^2 over the full support
     l0 = 0.01
-    axes = [np.arange(-4, 5) * l0] * dim
-    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
-    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
-    dist = np.linalg.norm(lattice - lattice[centre], axis=1)
-    others = dist > 0
+    d = _lattice_neighbours(dim, l0)
+    dist = np.linalg.norm(d, axis=1)
     n0, lam = ops.lattice_constants("tian_wan", 2.1 * l0, l0, dim)[:2]
-    s_lattice = ops.second_moment(np, np.zeros(others.sum(), int), dist[others],
-                                  KERNELS["tian_wan"](dist[others], 2.1 * l0), 1)[0]
+    s_lattice = ops.second_moment(np, np.zeros(len(dist), int), dist, KERNELS["tian_wan"](dist, 2.1 * l0), 1)[0]
     assert s_lattice == pytest.approx(n0 * lam, rel=1e-12)
 
 
@@ -579,13 +582,9 @@ def test_laplacian_first_moment_matches_its_definition(dim):
     assert np.abs(ref).max() > 0.2 * be.s.n0["laplacian"] * sim.l0, "the surface rows' moments are a share of n0 l0"
     # on the lattice the support is symmetric: M_i = 0
     l0 = 0.01
-    axes = [np.arange(-4, 5) * l0] * dim
-    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
-    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
-    d = lattice - lattice[centre]
+    d = _lattice_neighbours(dim, l0)
     dist = np.linalg.norm(d, axis=1)
-    others = dist > 0
-    m = ops.first_moment(np, np.zeros(others.sum(), int), d[others], KERNELS["tian_wan"](dist[others], 2.1 * l0), 1, dim)
+    m = ops.first_moment(np, np.zeros(len(dist), int), d, KERNELS["tian_wan"](dist, 2.1 * l0), 1, dim)
     assert np.abs(m).max() < 1e-15
 
 
@@ -611,13 +610,10 @@ def test_wendland_density_matches_its_definition(dim):
     wq = wendland_c2(q, 1.0)
     assert wq[0] == 1.0 and np.all(wq[q >= 1.0] == 0.0) and np.all(np.diff(wq[q < 1.0]) < 0)
     l0 = 0.01
-    axes = [np.arange(-4, 5) * l0] * dim
-    lattice = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
-    centre = np.flatnonzero(np.all(lattice == 0.0, axis=1))[0]
-    dist = np.linalg.norm(lattice - lattice[centre], axis=1)
-    others = dist > 0
+    d = _lattice_neighbours(dim, l0)
+    dist = np.linalg.norm(d, axis=1)
     z = np.zeros(0, int)
-    rho = ops.wendland_density(np, np.zeros(others.sum(), int), np.arange(others.sum()) + 1, dist[others], z,
+    rho = ops.wendland_density(np, np.zeros(len(dist), int), np.arange(len(dist)) + 1, dist, z,
                                np.zeros(0), 2.1 * l0, 1)[0]
     assert rho == pytest.approx(ops.wendland_lattice_sum(2.1, dim), rel=1e-12)
 

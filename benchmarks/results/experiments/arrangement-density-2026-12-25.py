@@ -11,7 +11,8 @@ than 4 l0 from every wall and from the mean free surface):
     smooth_sum_per_density, the candidates for a density term that an arrangement's order does not move,
   - the mean nearest-neighbour distance [l0],
 and the centroid's error relative to depth / 2.
-With SMOOTH_DENSITY_TERM=<support in l0> the density term reads the Wendland sum (smooth_density_term_prototype.py).
+With SMOOTH_DENSITY_TERM=<support in l0> the density term reads the Wendland sum (smooth_density_term_prototype.py);
+with WENDLAND_NEIGHBOURS=1 density_term_estimate = 'wendland' leaves the particle's own term out (in-process).
 usage (repository root): [BOX_HEIGHT=...] [SMOOTH_DENSITY_TERM=...] [SAMPLE_S=0.25] python arrangement-density-2026-12-25.py OUT.json DIM L0 SEED T_END [NUMERICS_JSON]"""
 import json
 import os
@@ -36,6 +37,11 @@ cfg = config_from_dict({"tank": tank, "excitation": {"amplitude": 0.0},
                         "output": {"interval": 0.005}})
 sim = Simulation(cfg, make_backend("numpy", quiet=True))
 prototype = None
+if os.environ.get("WENDLAND_NEIGHBOURS") == "1":   # the Wendland estimate without the particle's own term (in-process)
+    def neighbours_only(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support):
+        return n_reference_fluid * (backend.wendland_density(nb, support) - 1.0) / (wendland_reference - 1.0)
+    assert sim.cfg.numerics.density_term_estimate == "wendland"
+    sim.density_estimate = neighbours_only
 if os.environ.get("SMOOTH_DENSITY_TERM"):     # the density term from a Wendland sum: smooth_density_term_prototype.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from smooth_density_term_prototype import install

@@ -7,7 +7,10 @@ estimate (numerics.density_term_estimate = 'wendland') confined to some rows, to
   no-near   - the Wendland estimate with density_term_limit = 0.97 (no density term in the rows n* < 0.97 n_ref),
   near      - eq. 6's n* with density_term_limit = 0.97 (the existing option alone, the comparison for no-near),
   calibrated - 'calibrated_number_density': eq. 6's n* in every row over one ratio, the full-support rows' mean n*
-              over their mean Wendland estimate (the reference following the arrangement).
+              over their mean Wendland estimate (the reference following the arrangement),
+  neighbours - the Wendland estimate without the particle's own term, n_ref (rho_W - 1) / (rho_W,ref - 1) (an
+              in-process variant of solver.ppe.DENSITY_ESTIMATES['wendland'], not an option): the near-surface
+              rows' deficit then a larger share of the sum, as eq. 3's is.
 usage (repository root): python density-term-estimate-variants-2026-12-25.py OUT.json VARIANT [SEEDS...]"""
 import json
 import os
@@ -28,7 +31,8 @@ numerics = {"interior": {"density_term_estimate": "wendland",
                          **({"density_term_estimate_limit": LIMIT} if OPTION else {})},
             "no-near": {"density_term_estimate": "wendland", "density_term_limit": LIMIT},
             "near": {"density_term_limit": LIMIT},
-            "calibrated": {"density_term_estimate": "calibrated_number_density"}}[variant]
+            "calibrated": {"density_term_estimate": "calibrated_number_density"},
+            "neighbours": {"density_term_estimate": "wendland"}}[variant]
 os.environ[convergence.SET_ENV] = json.dumps(numerics)
 if variant == "interior" and not OPTION:
     wendland = ppe.DENSITY_ESTIMATES["wendland"]
@@ -37,6 +41,11 @@ if variant == "interior" and not OPTION:
         smooth = wendland(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support)
         return np.where(n_star_fluid < LIMIT * n_reference_fluid, n_star_fluid, smooth)
     ppe.DENSITY_ESTIMATES["wendland"] = interior_only
+
+if variant == "neighbours":
+    def neighbours_only(backend, nb, n_star_fluid, n_reference_fluid, wendland_reference, support):
+        return n_reference_fluid * (backend.wendland_density(nb, support) - 1.0) / (wendland_reference - 1.0)
+    ppe.DENSITY_ESTIMATES["wendland"] = neighbours_only
 
 rows = []
 for seed in seeds:

@@ -8,10 +8,8 @@ Wendland sum at the same support moves about a quarter as far, at 3.1 l0 not at 
 lattice in 2D and after the solver's periodic relaxation (operators.relaxation_history's box, 500 iterations) in
 3D, as n_ref is.  install(sim, radius) hooks the step; wall rows keep n*."""
 import numpy as np
-from scipy.spatial import cKDTree
 
-from solver.operators import (KERNELS, RELAXATION_BOX, RELAXATION_ITERATIONS, RELAXATION_SHIFTING,
-                              gradient_of_one, lattice_constants, particle_number_density, shifting_displacement)
+from solver.operators import relaxed_wendland_ratio
 
 
 def wendland(r, h):
@@ -27,29 +25,10 @@ def lattice_sum(h_over_l0, dim):
 
 
 def relaxed_sum(kernel, re_over_l0, h_over_l0, dim):
-    """The Wendland sum (self included) over the periodic relaxation's arrangement, l0 = 1, as relaxed_density_ratio."""
-    m = RELAXATION_BOX[dim]
-    side = float(m)
-    ax = np.arange(m) + 0.5
-    lattice = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)
-    kern, re = KERNELS[kernel], float(re_over_l0)
-    n0 = lattice_constants(kernel, re, 1.0, dim)[0]
-    x = (lattice + np.random.default_rng(0).uniform(-0.25, 0.25, lattice.shape)) % side
-    coefficient, max_shift = RELAXATION_SHIFTING
-    zero_normal, zero = np.zeros_like(x), np.zeros(len(x))
-
-    def pairs(x, rc):
-        p = cKDTree(x, boxsize=side).query_pairs(rc, output_type="ndarray")
-        rij = x[p[:, 1]] - x[p[:, 0]]
-        rij -= side * np.round(rij / side)
-        return p[:, 0], p[:, 1], rij, np.linalg.norm(rij, axis=1)
-
-    for _ in range(RELAXATION_ITERATIONS):
-        i, j, rij, r = pairs(x, re)
-        g1 = gradient_of_one(np, i, j, rij, r, kern(r, re), n0, dim, len(x))
-        x = (x + shifting_displacement(np, g1, zero_normal, zero, coefficient, 1.0, max_shift)) % side
-    i, j, rij, r = pairs(x, h_over_l0)
-    return float((1.0 + particle_number_density(np, i, j, wendland(r, h_over_l0), len(x))).mean())
+    """The Wendland sum (self included) over the periodic relaxation's arrangement, l0 = 1, as relaxed_density_ratio
+    relaxes it.  (The run of 2026-12-25 had this loop here; it is now solver.operators.relaxed_wendland_ratio, which
+    gives the same 1.0034748 in 3D.)"""
+    return relaxed_wendland_ratio(kernel, re_over_l0, h_over_l0, dim, use_table=False) * lattice_sum(h_over_l0, dim)
 
 
 def install(sim, radius):
