@@ -135,6 +135,30 @@ def test_3d_liquid_at_rest_keeps_its_volume_with_the_near_surface_rows_exact():
     assert -fz == pytest.approx(weight, rel=1.5e-3), f"wall force {fz:.3f} N, weight {weight:.3f} N"
 
 
+def test_3d_liquid_at_rest_keeps_its_level_with_the_wendland_density_term():
+    """numerics.density_term_estimate = 'wendland' (the density term from a smooth sum, which the arrangement's
+    disorder hardly moves): the box of test_3d_liquid_at_rest_keeps_its_volume holds its centroid at half its
+    depth within 0.06 % at 1 s and at 2 s, where the defaults read -0.15 / -0.14 % at 1 s (seeds 12345 / 1).  Three
+    seeds over 2 s read at most 0.035 %, and the wall force +0.34 to +0.37 % of the weight, under the issue's 0.5 %
+    (docs/accuracy.md, "The 3D liquid at rest sinks because eq. 3's kernel sum falls")."""
+    box = {"shape": "box", "length": 0.2, "width": 0.2, "height": 0.2, "fill": 0.5}
+    centroid = {}
+
+    def at_one_second(sim, _series):
+        if not centroid and sim.t >= 1.0 - 1e-9:
+            centroid[1.0] = float(np.asarray(sim.backend.to_host(sim.pos))[:, -1].mean())
+    sim, a = run_case(box, numerics={"dimension": 3, "spacing": 0.0125, "dt": 1.25e-3, "t_end": 2.0,
+                                     "density_term_estimate": "wendland"}, on_sample=at_one_second)
+    centroid[2.0] = float(np.asarray(sim.backend.to_host(sim.pos))[:, -1].mean())
+    depth = sim.scene.fill_depth
+    bottom = sim.scene.z_fill - depth
+    for t, z in centroid.items():
+        assert z - bottom == pytest.approx(depth / 2, rel=6e-4), f"centroid at {t} s: {(z - bottom) * 1e3:.3f} mm"
+    weight = RHO * G * sim.scene.liquid_volume()
+    fz = a["force"][a["time"] > 0.5, 2].mean()
+    assert -fz == pytest.approx(weight, rel=5e-3), f"wall force {fz:.3f} N, weight {weight:.3f} N"
+
+
 def test_velocity_filter_settles_the_liquid_at_rest():
     """numerics.velocity_filter = 0.1 (a viscosity on the fluid pairs only, 3.1e-4 m^2/s at l0 = 0.01): the box
     left at rest for 4 s is under the accuracy issue's bound of 0.01 sqrt(g h) rms over 3-4 s.  Without the
