@@ -158,13 +158,13 @@ class NumericsConfig:
                                 "(measured in docs/accuracy.md).", choices=("auto", "lattice", "relaxed"))
     ppe_source: str = _f("mixed", "-", "PPE source term (eq. 7 is 'mixed'); see solver.ppe.PPE_SOURCES.")
     density_term_estimate: str = _f("number_density", "-", "The density that the PPE source's density term reads in "
-                                    "the fluid rows: 'number_density' (eq. 6's n*, the reference) or 'wendland' (a "
+                                    "the fluid rows: 'number_density' (eq. 6's n*, the reference), 'wendland' (a "
                                     "Wendland C2 sum of support re_density_term, the particle included, over its "
-                                    "value on the relaxed arrangement, times n_ref: an arrangement's disorder moves "
-                                    "it far less than n*) or 'calibrated_number_density' (n* over one ratio, the "
-                                    "full-support rows' mean n* over their mean Wendland estimate: n*'s local "
-                                    "deficits, the arrangement's drift taken out); see solver.ppe.DENSITY_ESTIMATES.  The surface thresholds "
-                                    "and wall rows keep n*.")
+                                    "value on the density reference's arrangement, times n_ref: an arrangement's "
+                                    "disorder moves it far less than n*) or 'calibrated_number_density' (n* over one "
+                                    "ratio, the full-support rows' mean n* over their mean Wendland estimate: n*'s "
+                                    "local deficits, the arrangement's drift taken out); see "
+                                    "solver.ppe.DENSITY_ESTIMATES.  The surface thresholds and wall rows keep n*.")
     density_term_estimate_limit: float = _f(0.0, "-", "The density term's estimate (density_term_estimate) only in "
                                             "the fluid rows with n* >= this fraction of n_ref, eq. 6's n* in the rows "
                                             "the free surface cuts short (0: every fluid row).", check=closed_unit)
@@ -531,6 +531,9 @@ def _check_cross(cfg: CaseConfig) -> None:
     if n.zero_pressure_fill > 0 and n.re_laplacian != n.re_number_density:
         raise ConfigError(f"numerics.zero_pressure_fill: takes the Laplacian's missing neighbourhood from n*, so it needs "
                           f"re_laplacian = re_number_density (here {n.re_laplacian} and {n.re_number_density})")
+    if n.density_term_estimate_limit > 0 and n.density_term_estimate == "number_density":
+        raise ConfigError("numerics.density_term_estimate_limit: applies to a density_term_estimate other than "
+                          "'number_density' (leave it at 0)")
     if n.density_term_estimate != "number_density" and n.re_density_term > max(n.re_number_density, n.re_gradient,
                                                                                n.re_laplacian) + 1e-12:
         raise ConfigError(f"numerics.re_density_term: {n.re_density_term} l0 reaches past the largest effective radius "

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .kernels import KERNELS
+from .kernels import KERNELS, wendland_c2
 
 # the floor of |r|, |r|^2 and vector sizes in denominators, by dtype: a literal 1e-300 is 0 in float32 (and
 # 0 / 0 then NaN); the kernels' REAL_TINY (solver/cuda/mps_common.cuh) has the same two values
@@ -58,16 +58,12 @@ def wendland_density(xp, i, j, r, bi, rb, support, size):
     On any arrangement that is uniform on the scale of h it reads rho l0^D times the lattice's sum; the
     arrangement's order moves it far less than eq. 6's n (docs/accuracy.md).
     """
-    from .kernels import wendland_c2
-
     return 1.0 + particle_number_density(xp, i, j, wendland_c2(r, support), size) + scatter_add(
         xp, bi, wendland_c2(rb, support), size)
 
 
 def wendland_lattice_sum(support_over_l0: float, dim: int) -> float:
     """The Wendland sum of :func:`wendland_density` of a fully surrounded particle of the cubic lattice, l0 = 1."""
-    from .kernels import wendland_c2
-
     k = math.ceil(support_over_l0) + 1
     ax = np.arange(-k, k + 1, dtype=float)
     grid = np.stack([g.ravel() for g in np.meshgrid(*([ax] * dim), indexing="ij")], axis=1)

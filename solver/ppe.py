@@ -42,9 +42,9 @@ def calibrated_number_density_estimate(backend, nb, n_star_fluid, n_reference_fl
     """n* / r, r = mean(n*) / mean(n_ref rho_W / rho_W,ref) over the rows with a full support (n* >=
     CALIBRATION_ROWS n_ref): eq. 6's n* in every row, the reference following the arrangement.
 
-    The Wendland estimate's own near-surface rows read a smaller deficit than n* does (the particle's own term is
-    in its sum); here each row keeps n*'s local deficit, and only the arrangement's drift of eq. 3's sum per
-    density, one number for the whole liquid, is taken out.
+    The Wendland estimate's near-surface rows read another deficit than n* does; here each row keeps n*'s local
+    deficit, and only the arrangement's drift of eq. 3's sum per density, one number for the whole liquid, is
+    taken out.
     """
     xp = backend.xp
     smooth = n_reference_fluid * backend.wendland_density(nb, support) / wendland_reference

@@ -877,6 +877,8 @@ def test_wendland_density_term_reads_the_smooth_estimate(dim):
         assert np.abs(seen["n_source"][:nf] - seen["n"][:nf]).max() > 1e-3 * sim.n_reference_fluid
     with pytest.raises(ConfigError, match="numerics.re_density_term: 3.1 l0 reaches past the largest"):
         config_from_dict({"numerics": {"density_term_estimate": "wendland", "re_density_term": 3.1}})
+    with pytest.raises(ConfigError, match="numerics.density_term_estimate_limit: applies to a density_term_estimate"):
+        config_from_dict({"numerics": {"density_term_estimate_limit": 0.97}})
     with pytest.raises(ConfigError, match="numerics.density_term_estimate: unknown model 'smooth'"):
         config_from_dict({"numerics": {"density_term_estimate": "smooth"}})
     assert set(ppe.DENSITY_ESTIMATES) == {"number_density", "wendland", "calibrated_number_density"}
