@@ -210,6 +210,11 @@ class Simulation:
         boundary_part, fluid_part = self._wall_density_parts(ps)
         return self.n0["number_density"] - (boundary_part + fluid_part)
 
+    def _relaxed_reference(self) -> bool:
+        """Whether numerics.density_reference takes the relaxed arrangement's sums ('relaxed', or 'auto' in 3D)."""
+        ref = self.cfg.numerics.density_reference
+        return ref == "relaxed" or (ref == "auto" and self.dim == 3)
+
     def _reference_density(self, ps) -> tuple[float, np.ndarray]:
         """(the fluid rows' reference number density, every row's (Nf + Nw,)), numerics.density_reference.
 
@@ -221,7 +226,7 @@ class Simulation:
         """
         n0 = self.n0["number_density"]
         n = self.cfg.numerics
-        if n.density_reference == "lattice" or (n.density_reference == "auto" and self.dim == 2):
+        if not self._relaxed_reference():
             return n0, np.full(self.nf + self.nw, n0)
         ratio = relaxed_density_ratio(n.kernel, n.re_number_density, self.dim)
         _, fluid_part = self._wall_density_parts(ps)
@@ -232,7 +237,7 @@ class Simulation:
         sum, times operators.relaxed_wendland_ratio where the density reference is the relaxed one."""
         n = self.cfg.numerics
         lattice = wendland_lattice_sum(n.re_density_term, self.dim)
-        if n.density_reference == "lattice" or (n.density_reference == "auto" and self.dim == 2):
+        if not self._relaxed_reference():
             return lattice
         return lattice * relaxed_wendland_ratio(n.kernel, n.re_number_density, n.re_density_term, self.dim)
 
