@@ -7,8 +7,8 @@
 # (The whole-case rows include calibrated_number_density, added after the script.)  Brings back env.log, tests.log, d3w.tgz (the decays' JSON and logs).
 # NOT RUN: the session had 231 s of device time left, too little to start a machine (the kernel compiles with
 # nvcc 2D / 3D, double / float, here); the next session's first device call.  The seventeenth session (2026-12-25)
-# asked for a machine eleven times from 14:20 to 16:40 UTC (H200 and H100, this call and a tests-only one); none
-# could be started, and the failed starts used its 1800 s of device time.  Still not run.
+# called for a machine sixteen times from 14:20 to 16:40 UTC (H200 and H100, this call and a tests-only one; four
+# refused without a try); none could be started, and the failed starts used 1516 s of its 1800 s.  Still not run.
 set -u
 source scripts/gpu_env.sh
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee -a "$OUT/env.log"
